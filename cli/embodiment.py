@@ -1,0 +1,175 @@
+"""`coto embodiment ...`: list, show, render, validate, add, remove hands."""
+
+from __future__ import annotations
+
+
+from cotograsp_sdk.embodiment.loading import load_embodiment
+from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
+from cotograsp_sdk.onboarding import files_to_copy, validate
+from cotograsp_sdk.plugins.registry import get_registry, install_local, remove_local
+from cotograsp_sdk.taxonomy import zone_name
+from cotograsp_cli.common import print_json, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("embodiment", help="list, inspect, render, validate, add and remove hands")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+
+    q = s.add_parser("list", help="installed hands: name, DoF, zones, source, version")
+    q.add_argument("--json", action="store_true", help="machine-readable output")
+    q.set_defaults(func=cmd_list)
+
+    q = s.add_parser("show", help="joints with limits, zones with handprint counts, workspace, checkpoint")
+    q.add_argument("name")
+    q.add_argument("--json", action="store_true", help="machine-readable output (stable keys, see docs/cli.md)")
+    q.add_argument("--build-workspace", action="store_true", help="build the workspace if it is not cached (~1 min)")
+    q.set_defaults(func=cmd_show)
+
+    q = s.add_parser("render", help="picture of the handprint coloured by zone, and the workspace")
+    q.add_argument("name")
+    q.add_argument("--out", required=True, help="PNG file to write")
+    q.add_argument("--pose", default="straight", choices=["straight", "open", "canonical"])
+    q.add_argument("--no-workspace", action="store_true", help="skip the workspace panel (no build needed)")
+    q.set_defaults(func=cmd_render)
+
+    q = s.add_parser("validate", help="check an embodiment YAML (schema, URDF, zones, palm direction)")
+    q.add_argument("file")
+    q.set_defaults(func=cmd_validate)
+
+    q = s.add_parser("add", help="validate a YAML and register the hand in the local store")
+    q.add_argument("file")
+    q.set_defaults(func=cmd_add)
+
+    q = s.add_parser("remove", help="unregister a locally added hand")
+    q.add_argument("name")
+    q.set_defaults(func=cmd_remove)
+
+
+def _summary(name: str) -> dict:
+    reg = get_registry()
+    emb = reg.get(name)
+    return {
+        "name": name,
+        "dof": len(emb.spec.joints),
+        "zones": emb.spec.zone_ids(),
+        "source": reg.registration(name).provider,
+        "version": emb.spec.version,
+        "spec_path": str(emb.spec_path),
+    }
+
+
+def cmd_list(args) -> int:
+    rows = [_summary(n) for n in get_registry().names()]
+    if args.json:
+        print_json(rows)
+        return 0
+    print(table([[r["name"], r["dof"], len(r["zones"]), r["source"], r["version"], r["spec_path"]] for r in rows],
+                ["name", "dof", "zones", "source", "version", "spec"]))
+    return 0
+
+
+def show_data(name: str, build_workspace: bool = False) -> dict:
+    reg = get_registry()
+    emb = reg.get(name)
+    hand = Hand(emb)
+    hp = hand.handprint
+    params = WorkspaceParams()
+    ws_path = workspace_cache_path(hand.model, hp, params)
+    if build_workspace:
+        hand.workspace(params)
+    ckpt = emb.checkpoint_path
+    return {
+        "name": name,
+        "version": emb.spec.version,
+        "description": emb.spec.description,
+        "source": reg.registration(name).provider,
+        "spec_path": str(emb.spec_path),
+        "spec_hash": emb.spec_hash,
+        "urdf": str(emb.urdf_path),
+        "palm_link": emb.spec.palm_link,
+        "palm_direction": emb.spec.palm_direction,
+        "joints": [
+            {"name": j, "lower_rad": float(lo), "upper_rad": float(hi)}
+            for j, lo, hi in zip(emb.spec.joints, hand.model.lower.tolist(), hand.model.upper.tolist())
+        ],
+        "zones": [
+            {"id": z, "name": zone_name(z), "handprint_points": int((hp.zone == z).sum())} for z in hp.zone_ids()
+        ],
+        "handprint_points": hp.num_points,
+        "workspace": {
+            "points": params.num_points,
+            "configurations": params.num_configs,
+            "cache_path": str(ws_path),
+            "cached": ws_path.is_file(),
+        },
+        "checkpoint": {"path": str(ckpt) if ckpt else None, "present": bool(ckpt and ckpt.is_file())},
+    }
+
+
+def cmd_show(args) -> int:
+    data = show_data(args.name, args.build_workspace)
+    if args.json:
+        print_json(data)
+        return 0
+    print(f"{data['name']} {data['version']}  ({data['source']})\n  {data['description']}")
+    print(f"  spec {data['spec_path']}  hash {data['spec_hash']}\n  urdf {data['urdf']}")
+    print(f"  palm link {data['palm_link']}, palm direction {data['palm_direction']}\n")
+    print(table([[j["name"], f"{j['lower_rad']:.4f}", f"{j['upper_rad']:.4f}"] for j in data["joints"]],
+                ["joint", "lower (rad)", "upper (rad)"]))
+    print()
+    print(table([[z["id"], z["name"], z["handprint_points"]] for z in data["zones"]], ["zone", "name", "handprint points"]))
+    ws = data["workspace"]
+    print(f"\nhandprint: {data['handprint_points']} points")
+    print(f"workspace: {ws['points']} points from {ws['configurations']} configurations; "
+          f"{'cached' if ws['cached'] else 'not built yet'} at {ws['cache_path']}")
+    ck = data["checkpoint"]
+    print(f"checkpoint: {ck['path'] or 'none declared'}{'' if ck['present'] or not ck['path'] else ' (missing)'}")
+    return 0
+
+
+def cmd_render(args) -> int:
+    from cotograsp_sdk.viz import render_handprint
+
+    hand = Hand(get_registry().get(args.name))
+    hp = hand.handprint
+    pts = hp.at(hand.model, hand.model.pose(args.pose)[None])[0, :, :3].numpy()
+    ws = None if args.no_workspace else hand.workspace().points.numpy()
+    render_handprint(args.out, f"{args.name}: handprint ({hp.num_points} points) at the {args.pose} pose, coloured by zone",
+                     pts, hp.zone.numpy(), ws)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    emb = load_embodiment(args.file)
+    _, summary = validate(emb)
+    files_to_copy(emb)
+    zones = ", ".join(f"{z}:{n}" for z, n in summary["zones"].items())
+    print(f"{args.file}: valid. hand {summary['name']!r}, {summary['dof']} joints, "
+          f"{len(summary['zones'])} zones (handprint points per zone {zones})")
+    return 0
+
+
+def cmd_add(args) -> int:
+    emb = load_embodiment(args.file)
+    reg = get_registry()
+    if emb.name in reg.names():
+        existing = reg.registration(emb.name)
+        raise CotoError(f"a hand named {emb.name!r} is already registered by {existing.provider} ({existing.spec_path}); "
+                        "rename yours (the `name:` field) or remove the other")
+    validate(emb)
+    target = install_local(emb, files_to_copy(emb))
+    get_registry(refresh=True)
+    print(f"added hand {emb.name!r} to the local store: {target}")
+    return 0
+
+
+def cmd_remove(args) -> int:
+    folder = remove_local(args.name)
+    get_registry(refresh=True)
+    print(f"removed hand {args.name!r} ({folder})")
+    return 0
+
+

@@ -1,0 +1,182 @@
+"""Read an embodiment YAML into an `Embodiment`, with errors as `file:line  key.path  message`."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import pydantic
+import yaml
+
+from cotograsp_sdk.embodiment.schema import SCHEMA_VERSION, EmbodimentSpec
+from cotograsp_sdk.errors import SpecError
+
+KeyPath = tuple[Any, ...]
+
+
+def load_yaml_with_lines(path: Path) -> tuple[Any, dict[KeyPath, int]]:
+    """Parse YAML; also return the 1-based line of every key path (('zones', 3, 'id') -> 57)."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SpecError(str(path), [(None, "", "file not found")]) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SpecError(str(path), [(None, "", f"cannot read: {err}")]) from None
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = mark.line + 1 if mark else None
+        problem = getattr(err, "problem", None) or str(err)
+        raise SpecError(str(path), [(line, "", f"malformed YAML: {problem}")]) from None
+    lines: dict[KeyPath, int] = {}
+
+    def build(node: yaml.Node, key: KeyPath) -> Any:
+        lines.setdefault(key, node.start_mark.line + 1)
+        if isinstance(node, yaml.MappingNode):
+            out = {}
+            for k_node, v_node in node.value:
+                k = k_node.value
+                lines[key + (k,)] = k_node.start_mark.line + 1
+                if k in out:
+                    raise SpecError(str(path), [(k_node.start_mark.line + 1, ".".join(map(str, key + (k,))), "key given twice")])
+                out[k] = build(v_node, key + (k,))
+            return out
+        if isinstance(node, yaml.SequenceNode):
+            return [build(v, key + (i,)) for i, v in enumerate(node.value)]
+        return _scalar(node)
+
+    return (build(root, ()) if root is not None else None), lines
+
+
+def _scalar(node: yaml.ScalarNode) -> Any:
+    loader = yaml.SafeLoader("")
+    try:
+        return loader.construct_object(node, deep=True)
+    finally:
+        loader.dispose()
+
+
+def _line_for(lines: dict[KeyPath, int], loc: KeyPath) -> int | None:
+    for n in range(len(loc), -1, -1):
+        if loc[:n] in lines:
+            return lines[loc[:n]]
+    return None
+
+
+def parse_spec(path: Path) -> EmbodimentSpec:
+    """Validate the YAML at `path` against the schema (no URDF checks yet)."""
+    data, lines = load_yaml_with_lines(path)
+    if not isinstance(data, dict):
+        raise SpecError(str(path), [(1, "", "expected a mapping of keys (name:, urdf:, ...) at the top level")])
+    version = data.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise SpecError(
+            str(path),
+            [(lines.get(("schema_version",), 1), "schema_version", f"got {version!r}; this SDK reads schema_version: {SCHEMA_VERSION}")],
+        )
+    try:
+        return EmbodimentSpec.model_validate(data)
+    except pydantic.ValidationError as err:
+        problems = []
+        for e in err.errors():
+            loc = tuple(e["loc"])
+            # pydantic adds the union/tag member name to some locations; drop non-data parts.
+            loc = tuple(p for p in loc if not (isinstance(p, str) and p.startswith("function-")))
+            msg = e["msg"]
+            if e["type"] == "extra_forbidden":
+                model_fields = _allowed_keys(loc[:-1])
+                msg = f"unknown key; allowed here: {', '.join(model_fields)}" if model_fields else "unknown key"
+            elif e["type"] == "missing":
+                msg = "required field is missing"
+            elif "input" in e and e["type"] not in ("value_error",):
+                msg = f"{msg} (got {e['input']!r})"
+            problems.append((_line_for(lines, loc), ".".join(map(str, loc)), msg))
+        raise SpecError(str(path), problems) from None
+
+
+def _allowed_keys(loc: KeyPath) -> list[str]:
+    """Field names of the model that sits at `loc` in the spec (for 'unknown key' hints)."""
+    model: Any = EmbodimentSpec
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field_info = getattr(model, "model_fields", {}).get(part)
+        if field_info is None:
+            return []
+        model = _model_of(field_info.annotation)
+        if model is None:
+            return []
+    return list(getattr(model, "model_fields", {}))
+
+
+def _model_of(annotation: Any) -> Any:
+    if isinstance(annotation, type) and issubclass(annotation, pydantic.BaseModel):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()) or ():
+        found = _model_of(arg)
+        if found is not None:
+            return found
+    return None
+
+
+@dataclass(frozen=True)
+class Embodiment:
+    """A validated spec plus where it came from."""
+
+    spec: EmbodimentSpec
+    spec_path: Path
+    source: str = field(default="file")  # "package <dist> <version>" or "local"
+    lines: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def folder(self) -> Path:
+        return self.spec_path.parent
+
+    @property
+    def urdf_path(self) -> Path:
+        return (self.folder / self.spec.urdf).resolve()
+
+    @property
+    def checkpoint_path(self) -> Path | None:
+        return (self.folder / self.spec.checkpoint).resolve() if self.spec.checkpoint else None
+
+    def line_of(self, *key: Any) -> int | None:
+        return _line_for(self.lines, tuple(key))
+
+    @cached_property
+    def spec_hash(self) -> str:
+        """sha256 of the spec content and the URDF bytes: keys caches and checkpoints.
+
+        Version, description and checkpoint path are excluded so that releasing or
+        re-describing a hand does not invalidate its workspace or weights.
+        """
+        content = self.spec.model_dump(exclude={"version", "description", "checkpoint"})
+        h = hashlib.sha256(json.dumps(content, sort_keys=True).encode())
+        h.update(self.urdf_path.read_bytes())
+        return h.hexdigest()[:16]
+
+
+def load_embodiment(path: str | Path, source: str = "file") -> Embodiment:
+    """Parse and schema-check one YAML; also check that its URDF path is inside its folder and exists."""
+    path = Path(path).resolve()
+    spec = parse_spec(path)
+    _, lines = load_yaml_with_lines(path)
+    emb = Embodiment(spec=spec, spec_path=path, source=source, lines=lines)
+    urdf = emb.urdf_path
+    if not urdf.is_relative_to(emb.folder):
+        raise SpecError(
+            str(path),
+            [(emb.line_of("urdf"), "urdf", f"{spec.urdf!r} leaves the YAML's folder {emb.folder}; put the URDF inside it")],
+        )
+    if not urdf.is_file():
+        raise SpecError(str(path), [(emb.line_of("urdf"), "urdf", f"URDF file not found: {urdf}")])
+    return emb

@@ -1,0 +1,139 @@
+"""The handprint H(Q): a fixed set of N_H active-surface points with zone ids (method.md section 2).
+
+Built once at the straight pose: dense link-surface samples, kept where their normal
+faces the zone's grasping direction (default: the palm direction, Eq. 12), labelled by
+the zone partition, farthest-point-sampled to N_H. H(Q) moves those same link-local
+points with FK, so point i is the same material point for every Q.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.errors import SpecError
+from cotograsp_sdk.kinematics.hand_model import HandModel
+from cotograsp_sdk.kinematics.surface import LinkSurface, link_meshes, sample_link_surfaces, transform_points
+from cotograsp_sdk.ops.sampling import farthest_point_sampling
+
+DEFAULT_NUM_POINTS = 2048
+#: Zone id of points that are not in contact / not on the hand (network class 0).
+BACKGROUND = 0
+
+
+@dataclass
+class Handprint:
+    """Link-local handprint points, sorted by link so FK can move each link's block at once."""
+
+    points: Tensor  # (N, 3) metres, link frame
+    normals: Tensor  # (N, 3) unit, link frame
+    link_index: Tensor  # (N,) long, into hand.link_names
+    zone: Tensor  # (N,) long, canonical zone id 1..22
+
+    @property
+    def num_points(self) -> int:
+        return self.points.shape[0]
+
+    def zone_ids(self) -> list[int]:
+        return sorted(int(z) for z in torch.unique(self.zone))
+
+    def at(self, hand: HandModel, q: Tensor) -> Tensor:
+        """H(Q) for a batch of configurations.
+
+        Args:
+            q: (B, D) joint values, spec order, radians.
+        Returns:
+            (B, N, 6) xyz (metres) + unit normal, palm frame.
+        """
+        T = hand.link_transforms(q)
+        return self.from_transforms(T)
+
+    def from_transforms(self, T: Tensor) -> Tensor:
+        """Same as `at`, from link transforms T (B, L, 4, 4) already computed."""
+        B = T.shape[0]
+        out = torch.empty(B, self.num_points, 6, dtype=T.dtype, device=T.device)
+        for link, start, stop in self._segments:
+            R = T[:, link, :3, :3]  # (B, 3, 3)
+            out[:, start:stop, :3] = torch.matmul(self.points[start:stop], R.transpose(1, 2)) + T[:, link, None, :3, 3]
+            out[:, start:stop, 3:] = torch.matmul(self.normals[start:stop], R.transpose(1, 2))
+        return out
+
+    def __post_init__(self) -> None:
+        order = torch.argsort(self.link_index, stable=True)
+        for name in ("points", "normals", "link_index", "zone"):
+            setattr(self, name, getattr(self, name)[order].contiguous())
+        links, counts = torch.unique_consecutive(self.link_index, return_counts=True)
+        ends = torch.cumsum(counts, 0)
+        self._segments = [(int(link), int(e - c), int(e)) for link, c, e in zip(links, counts, ends)]
+
+
+def _point_in_frame(hand: HandModel, T_straight: Tensor, frame: str, p_palm: Tensor) -> Tensor:
+    T = T_straight[hand.link_names.index(frame)]
+    return (p_palm - T[:3, 3]) @ T[:3, :3]
+
+
+def assign_zones(hand: HandModel, surface: LinkSurface) -> tuple[Tensor, Tensor]:
+    """Zone id of every dense sample (0 = none) and whether it is on the active surface.
+
+    Returns:
+        zone (M,) long and active (M,) bool.
+    """
+    spec = hand.spec
+    T = hand.link_transforms(hand.pose("straight")[None])[0]  # (L, 4, 4) straight pose
+    R = T[surface.link_index, :3, :3]
+    p_palm = (R @ surface.points[..., None]).squeeze(-1) + T[surface.link_index, :3, 3]
+    n_palm = (R @ surface.normals[..., None]).squeeze(-1)
+    zone = torch.zeros(len(p_palm), dtype=torch.long)
+    facing = torch.zeros_like(p_palm)
+    palm_dir = torch.tensor(spec.palm_direction, dtype=hand.dtype)
+    for entry in spec.zones:
+        link_ids = torch.tensor([hand.link_names.index(n) for n in entry.links])
+        match = (zone == 0) & torch.isin(surface.link_index, link_ids)
+        for hs in entry.where:
+            p_local = _point_in_frame(hand, T, hs.frame, p_palm)
+            match &= p_local @ torch.tensor(hs.normal, dtype=hand.dtype) >= hs.offset_m
+        zone[match] = entry.id
+        if entry.facing is None:
+            direction = palm_dir
+        else:
+            Rf = T[hand.link_names.index(entry.facing.frame), :3, :3]
+            direction = Rf @ torch.tensor(entry.facing.direction, dtype=hand.dtype)
+        facing[match] = direction
+    cos = (n_palm * facing).sum(-1)
+    is_palm = torch.isin(zone, torch.tensor(sorted(PALM_ZONE_IDS)))
+    threshold = torch.where(is_palm, spec.handprint.palm_min_cos, spec.handprint.finger_min_cos)
+    active = (zone > 0) & (cos > threshold)
+    return zone, active
+
+
+def build_handprint(hand: HandModel, num_points: int = DEFAULT_NUM_POINTS, seed: int = 0) -> Handprint:
+    """Discretise the active grasping surface into `num_points` zone-labelled points."""
+    meshes = link_meshes(hand)
+    surface = sample_link_surfaces(hand, meshes, hand.spec.handprint.samples_per_cm2, seed=seed)
+    zone, active = assign_zones(hand, surface)
+    emb = hand.embodiment
+    declared = hand.spec.zone_ids()
+    present = set(int(z) for z in torch.unique(zone[active]))
+    missing = [z for z in declared if z not in present]
+    if missing:
+        problems = []
+        for i, entry in enumerate(hand.spec.zones):
+            if entry.id in missing:
+                problems.append((emb.line_of("zones", i), f"zones.{i}", f"zone {entry.id} gets no active surface points "
+                                 f"(check its links, `where` filters and `facing` direction)"))
+        raise SpecError(str(emb.spec_path), problems)
+    idx = torch.nonzero(active).squeeze(1)
+    if len(idx) < num_points:
+        raise SpecError(str(emb.spec_path), [(emb.line_of("handprint"), "handprint.samples_per_cm2",
+                        f"only {len(idx)} active surface samples for {num_points} handprint points; raise samples_per_cm2")])
+    # FPS in the palm frame at the straight pose, so the spacing is uniform over the hand.
+    T = hand.link_transforms(hand.pose("straight")[None])
+    p_palm, _ = transform_points(T, surface.points[idx], surface.link_index[idx])
+    chosen = idx[farthest_point_sampling(p_palm[0], num_points)]
+    return Handprint(
+        points=surface.points[chosen], normals=surface.normals[chosen],
+        link_index=surface.link_index[chosen], zone=zone[chosen],
+    )

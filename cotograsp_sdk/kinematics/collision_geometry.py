@@ -1,0 +1,112 @@
+"""Collision geometry of a URDF, one trimesh per link in that link's frame.
+
+pytorch_kinematics ignores <collision>, so the URDF is parsed with yourdfpy and the
+meshes are built (primitives) or loaded (mesh files) here with trimesh.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import trimesh
+import yourdfpy
+
+from cotograsp_sdk.errors import CotoError
+
+#: Icosphere subdivisions for sphere primitives (2,562 vertices: facet error < 0.1 mm at r = 12 mm).
+SPHERE_SUBDIVISIONS = 4
+#: Facets around a cylinder primitive.
+CYLINDER_SECTIONS = 48
+
+
+def parse_urdf(path: Path) -> yourdfpy.URDF:
+    """The URDF's structure only (no meshes loaded; meshes are resolved by `resolve_mesh`)."""
+    try:
+        return yourdfpy.URDF.load(
+            str(path), build_scene_graph=False, load_meshes=False,
+            build_collision_scene_graph=False, load_collision_meshes=False,
+        )
+    except Exception as err:  # noqa: BLE001 - yourdfpy raises many kinds
+        raise CotoError(f"cannot parse URDF {path}: {err}") from err
+
+
+def resolve_mesh(urdf_path: Path, filename: str) -> Path:
+    """Find a mesh file named in a URDF: relative to the URDF, or a package:// URI
+    resolved by dropping leading path parts until the file is found next to the URDF."""
+    name = filename
+    for prefix in ("package://", "file://"):
+        if name.startswith(prefix):
+            name = name[len(prefix):]
+    candidate = Path(name)
+    if candidate.is_absolute() and candidate.is_file():
+        return candidate
+    parts = candidate.parts
+    roots = [urdf_path.parent, *urdf_path.parent.parents][:4]
+    for root in roots:
+        for k in range(len(parts)):
+            p = root.joinpath(*parts[k:])
+            if p.is_file():
+                return p.resolve()
+    raise CotoError(f"mesh {filename!r} named in {urdf_path} not found next to the URDF (looked under {urdf_path.parent})")
+
+
+def _origin(collision) -> np.ndarray:
+    return np.asarray(collision.origin, dtype=float) if collision.origin is not None else np.eye(4)
+
+
+def link_collision_meshes(urdf_path: Path, urdf: yourdfpy.URDF | None = None) -> dict[str, list[trimesh.Trimesh]]:
+    """link name -> its collision shapes as meshes in the link frame (links without geometry omitted)."""
+    urdf = urdf or parse_urdf(urdf_path)
+    out: dict[str, list[trimesh.Trimesh]] = {}
+    for link in urdf.robot.links:
+        shapes = []
+        for col in link.collisions:
+            g = col.geometry
+            if g.box is not None:
+                m = trimesh.creation.box(extents=np.asarray(g.box.size, dtype=float))
+            elif g.cylinder is not None:
+                m = trimesh.creation.cylinder(radius=g.cylinder.radius, height=g.cylinder.length, sections=CYLINDER_SECTIONS)
+            elif g.sphere is not None:
+                m = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIVISIONS, radius=g.sphere.radius)
+            elif g.mesh is not None:
+                mesh_path = resolve_mesh(urdf_path, g.mesh.filename)
+                loaded = trimesh.load(mesh_path, force="mesh")
+                if g.mesh.scale is not None:
+                    loaded.apply_scale(np.broadcast_to(np.asarray(g.mesh.scale, dtype=float), (3,)))
+                m = loaded
+            else:
+                continue
+            m.apply_transform(_origin(col))
+            shapes.append(m)
+        if shapes:
+            out[link.name] = shapes
+    return out
+
+
+def mesh_files(urdf_path: Path, urdf: yourdfpy.URDF | None = None) -> list[Path]:
+    """Every mesh file the URDF's collision and visual elements name (for copying a hand)."""
+    urdf = urdf or parse_urdf(urdf_path)
+    files = set()
+    for link in urdf.robot.links:
+        for el in list(link.collisions) + list(link.visuals):
+            if el.geometry is not None and el.geometry.mesh is not None:
+                try:
+                    files.add(resolve_mesh(urdf_path, el.geometry.mesh.filename))
+                except CotoError:
+                    if el in link.collisions:
+                        raise
+    return sorted(files)
+
+
+def merge_link_shapes(shapes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """One surface per link: the boolean union when the shapes are watertight (so no
+    sample lies inside a neighbouring primitive), else their concatenation."""
+    if len(shapes) == 1:
+        return shapes[0]
+    if all(s.is_watertight for s in shapes):
+        try:
+            return trimesh.boolean.union(shapes, engine="manifold")
+        except Exception:  # noqa: BLE001 - fall back to plain concatenation
+            pass
+    return trimesh.util.concatenate(shapes)

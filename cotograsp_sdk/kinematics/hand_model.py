@@ -1,0 +1,140 @@
+"""Batched, differentiable forward kinematics of a hand (pytorch_kinematics), in the palm frame.
+
+Convention: joint vectors `q` are in the embodiment's `joints` order (not the URDF's),
+radians. Every transform returned is T_palm_link: it maps link-frame points to the
+palm frame.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import pytorch_kinematics as pk
+import torch
+from torch import Tensor
+
+from cotograsp_sdk.embodiment.loading import Embodiment
+from cotograsp_sdk.errors import SpecError
+from cotograsp_sdk.kinematics.collision_geometry import parse_urdf
+
+
+class HandModel:
+    """FK and joint data of one embodiment. Build it with `HandModel(embodiment)`."""
+
+    def __init__(self, embodiment: Embodiment, device: str | torch.device = "cpu", dtype: torch.dtype = torch.float32):
+        self.embodiment = embodiment
+        self.spec = embodiment.spec
+        self.device = torch.device(device)
+        self.dtype = dtype
+        self.urdf = parse_urdf(embodiment.urdf_path)
+        self._check_against_urdf()
+        with open(embodiment.urdf_path, "rb") as f:
+            self.chain = pk.build_chain_from_urdf(f.read()).to(device=self.device, dtype=dtype)
+        pk_joints = self.chain.get_joint_parameter_names()
+        # Column of each pk joint in the full pk vector; frozen joints take fixed values.
+        self._pk_joints = pk_joints
+        self._spec_to_pk = torch.tensor([pk_joints.index(j) for j in self.spec.joints], device=self.device)
+        base = torch.zeros(len(pk_joints), dtype=dtype)
+        for j, v in self.spec.frozen_joints.items():
+            base[pk_joints.index(j)] = v
+        self._pk_base = base.to(self.device)
+        self.link_names: list[str] = [link.name for link in self.urdf.robot.links]
+        self._fk_frames = self.chain.get_frame_indices(*self.link_names)
+        lower, upper = [], []
+        for j in self.spec.joints:
+            lim = self.urdf.joint_map[j].limit
+            lower.append(lim.lower)
+            upper.append(lim.upper)
+        #: (D,) joint limits in radians, spec joint order.
+        self.lower = torch.tensor(lower, dtype=dtype, device=self.device)
+        self.upper = torch.tensor(upper, dtype=dtype, device=self.device)
+        self._palm_index = self.link_names.index(self.spec.palm_link)
+
+    # -- structure -----------------------------------------------------------------
+    @property
+    def dof(self) -> int:
+        return len(self.spec.joints)
+
+    def _check_against_urdf(self) -> None:
+        spec, emb = self.spec, self.embodiment
+        problems = []
+        links = {link.name for link in self.urdf.robot.links}
+        movable = {j.name for j in self.urdf.robot.joints if j.type in ("revolute", "prismatic", "continuous")}
+        all_joints = {j.name for j in self.urdf.robot.joints}
+
+        def bad(key: tuple, msg: str) -> None:
+            problems.append((emb.line_of(*key), ".".join(map(str, key)), msg))
+
+        if spec.palm_link not in links:
+            bad(("palm_link",), f"link {spec.palm_link!r} is not in the URDF; links: {', '.join(sorted(links))}")
+        for i, j in enumerate(spec.joints):
+            if j not in all_joints:
+                bad(("joints", i), f"joint {j!r} is not in the URDF; movable joints: {', '.join(sorted(movable))}")
+            elif j not in movable:
+                bad(("joints", i), f"joint {j!r} is fixed in the URDF; list only movable joints")
+        for j in spec.frozen_joints:
+            if j not in movable:
+                bad(("frozen_joints", j), f"joint {j!r} is not a movable URDF joint")
+        unlisted = sorted(movable - set(spec.joints) - set(spec.frozen_joints))
+        if unlisted:
+            bad(("joints",), f"movable URDF joints missing from `joints` (or `frozen_joints`): {unlisted}")
+        for zi, zone in enumerate(spec.zones):
+            for li, name in enumerate(zone.links):
+                if name not in links:
+                    bad(("zones", zi, "links", li), f"link {name!r} is not in the URDF; links: {', '.join(sorted(links))}")
+            for hi, hs in enumerate(zone.where):
+                if hs.frame not in links:
+                    bad(("zones", zi, "where", hi, "frame"), f"frame {hs.frame!r} is not a URDF link")
+            if zone.facing is not None and zone.facing.frame not in links:
+                bad(("zones", zi, "facing", "frame"), f"frame {zone.facing.frame!r} is not a URDF link")
+        for pi, pair in enumerate(spec.self_collision.ignore_pairs):
+            for k, name in enumerate(pair):
+                if name not in links:
+                    bad(("self_collision", "ignore_pairs", pi, k), f"link {name!r} is not in the URDF")
+        if not problems:
+            for pose_name in ("open", "straight", "canonical"):
+                pose = getattr(spec.poses, pose_name)
+                for j, v in pose.items():
+                    lim = self.urdf.joint_map[j].limit
+                    if lim is not None and not (lim.lower - 1e-6 <= v <= lim.upper + 1e-6):
+                        bad(("poses", pose_name, j), f"{v} rad is outside the joint limits [{lim.lower}, {lim.upper}]")
+        if problems:
+            raise SpecError(str(emb.spec_path), problems)
+
+    def pose(self, name: str) -> Tensor:
+        """(D,) a named pose ('open', 'straight', 'canonical'), radians."""
+        values = getattr(self.spec.poses, name)
+        return torch.tensor([values[j] for j in self.spec.joints], dtype=self.dtype, device=self.device)
+
+    @cached_property
+    def parent_of(self) -> dict[str, str]:
+        """child link -> parent link, from the URDF joints."""
+        return {j.child: j.parent for j in self.urdf.robot.joints}
+
+    # -- kinematics ----------------------------------------------------------------
+    def link_transforms(self, q: Tensor) -> Tensor:
+        """T_palm_link for every link.
+
+        Args:
+            q: (B, D) joint values, spec order, radians.
+        Returns:
+            (B, L, 4, 4) with L = len(self.link_names), in the palm frame.
+        """
+        th = self._pk_base.expand(q.shape[0], -1).clone()
+        th[:, self._spec_to_pk] = q.to(self.dtype)
+        mats = self.chain.forward_kinematics(th, frame_indices=self._fk_frames)
+        T = torch.stack([mats[name].get_matrix() for name in self.link_names], dim=1)
+        T_palm_root = torch.linalg.inv(T[:, self._palm_index])
+        return T_palm_root[:, None] @ T
+
+    def random_q(self, n: int, generator: torch.Generator | None = None) -> Tensor:
+        """(n, D) joint values uniform in the joint limits."""
+        u = torch.rand(n, self.dof, generator=generator, dtype=self.dtype).to(self.device)
+        return self.lower + u * (self.upper - self.lower)
+
+    def clamp(self, q: Tensor) -> Tensor:
+        return torch.maximum(torch.minimum(q, self.upper), self.lower)
+
+    def joint_dict(self, q: Tensor | np.ndarray) -> dict[str, float]:
+        return {j: float(v) for j, v in zip(self.spec.joints, list(np.asarray(q, dtype=float)))}

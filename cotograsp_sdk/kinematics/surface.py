@@ -1,0 +1,134 @@
+"""Surface samples of every link (link frames) and the self-collision test built on them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import trimesh
+from torch import Tensor
+
+from cotograsp_sdk.kinematics.collision_geometry import link_collision_meshes, merge_link_shapes
+from cotograsp_sdk.kinematics.hand_model import HandModel
+
+#: Surface samples per link for the self-collision test; with min_distance_m = 2 mm this
+#: resolves penetrations of a few millimetres on finger-sized links (spacing ~4-7 mm).
+SELF_COLLISION_POINTS_PER_LINK = 64
+#: Configurations tested per chunk (bounds the near-pair distance tensors to a few hundred MB).
+SELF_COLLISION_CHUNK = 256
+
+
+@dataclass
+class LinkSurface:
+    """Dense surface samples of all links, each in its own link frame."""
+
+    points: Tensor  # (M, 3) metres, link frame
+    normals: Tensor  # (M, 3) unit outward normals, link frame
+    link_index: Tensor  # (M,) long, index into HandModel.link_names
+
+
+def link_meshes(hand: HandModel) -> dict[str, trimesh.Trimesh]:
+    """One merged collision surface per link that has collision geometry."""
+    raw = link_collision_meshes(hand.embodiment.urdf_path, hand.urdf)
+    return {name: merge_link_shapes(shapes) for name, shapes in raw.items()}
+
+
+def sample_link_surfaces(hand: HandModel, meshes: dict[str, trimesh.Trimesh], per_cm2: float, seed: int = 0) -> LinkSurface:
+    """Area-weighted random samples (`per_cm2` per square centimetre, at least 32 per link)."""
+    pts, nrm, idx = [], [], []
+    for name, mesh in meshes.items():
+        count = max(32, int(round(mesh.area * 1e4 * per_cm2)))
+        p, face = trimesh.sample.sample_surface(mesh, count, seed=seed)
+        pts.append(np.asarray(p))
+        nrm.append(mesh.face_normals[face])
+        idx.append(np.full(len(p), hand.link_names.index(name)))
+    return LinkSurface(
+        points=torch.tensor(np.concatenate(pts), dtype=hand.dtype),
+        normals=torch.tensor(np.concatenate(nrm), dtype=hand.dtype),
+        link_index=torch.tensor(np.concatenate(idx), dtype=torch.long),
+    )
+
+
+def transform_points(T: Tensor, points: Tensor, link_index: Tensor, normals: Tensor | None = None) -> tuple[Tensor, Tensor | None]:
+    """Move link-frame points into the palm frame.
+
+    Args:
+        T: (B, L, 4, 4) T_palm_link.
+        points: (N, 3) link frame; link_index: (N,) long; normals: (N, 3) or None.
+    Returns:
+        (B, N, 3) points and (B, N, 3) normals (or None), palm frame.
+    """
+    R = T[:, link_index, :3, :3]  # (B, N, 3, 3)
+    t = T[:, link_index, :3, 3]
+    p = (R @ points[None, :, :, None]).squeeze(-1) + t
+    n = (R @ normals[None, :, :, None]).squeeze(-1) if normals is not None else None
+    return p, n
+
+
+class SelfCollision:
+    """Approximate self-collision test: two links collide when any of their surface samples
+    are closer than `spec.self_collision.min_distance_m`. Parent-child links (ignoring links
+    without geometry in between) and the spec's ignore_pairs are exempt."""
+
+    def __init__(self, hand: HandModel, meshes: dict[str, trimesh.Trimesh]):
+        self.hand = hand
+        self.min_distance_m = hand.spec.self_collision.min_distance_m
+        names = sorted(meshes, key=hand.link_names.index)
+        self.link_names = names
+        pts = []
+        for name in names:
+            p, _ = trimesh.sample.sample_surface_even(meshes[name], SELF_COLLISION_POINTS_PER_LINK * 2, seed=0)
+            p = np.asarray(p)
+            if len(p) < SELF_COLLISION_POINTS_PER_LINK:  # even sampling can return fewer
+                extra, _ = trimesh.sample.sample_surface(meshes[name], SELF_COLLISION_POINTS_PER_LINK - len(p), seed=0)
+                p = np.concatenate([p, extra])
+            pts.append(p[:SELF_COLLISION_POINTS_PER_LINK])
+        self.points = torch.tensor(np.stack(pts), dtype=hand.dtype)  # (G, P, 3) link frames
+        self.link_idx = torch.tensor([hand.link_names.index(n) for n in names])
+        ignored = {frozenset(p) for p in hand.spec.self_collision.ignore_pairs}
+        geometric_parent = {}
+        for name in names:
+            parent = hand.parent_of.get(name)
+            while parent is not None and parent not in meshes:
+                parent = hand.parent_of.get(parent)
+            geometric_parent[name] = parent
+        pairs = []
+        for i, a in enumerate(names):
+            for j in range(i + 1, len(names)):
+                b = names[j]
+                if frozenset((a, b)) in ignored or geometric_parent[a] == b or geometric_parent[b] == a:
+                    continue
+                pairs.append((i, j))
+        self.pairs = torch.tensor(pairs, dtype=torch.long).reshape(-1, 2)
+
+    def colliding_pairs(self, q: Tensor) -> Tensor:
+        """(B, n_pairs) bool: which checked link pairs are closer than the margin."""
+        out = []
+        centre = self.points.mean(1)  # (G, 3) link frame
+        radius = (self.points - centre[:, None]).norm(dim=-1).amax(1)  # (G,) bounding spheres
+        reach = radius[self.pairs[:, 0]] + radius[self.pairs[:, 1]] + self.min_distance_m
+        with torch.no_grad():
+            for q_chunk in torch.split(q, SELF_COLLISION_CHUNK):
+                T = self.hand.link_transforms(q_chunk)[:, self.link_idx]  # (b, G, 4, 4)
+                c = (T[:, :, :3, :3] @ centre[None, :, :, None]).squeeze(-1) + T[:, :, :3, 3]
+                near = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1) < reach  # (b, n_pairs)
+                hit = torch.zeros_like(near)
+                bi, pi = torch.nonzero(near, as_tuple=True)
+                if len(bi):
+                    # Only pairs whose bounding spheres overlap get the point-to-point test.
+                    ga, gb = self.pairs[pi, 0], self.pairs[pi, 1]
+                    pa = (T[bi, ga, None, :3, :3] @ self.points[ga][..., None]).squeeze(-1) + T[bi, ga, None, :3, 3]
+                    pb = (T[bi, gb, None, :3, :3] @ self.points[gb][..., None]).squeeze(-1) + T[bi, gb, None, :3, 3]
+                    hit[bi, pi] = torch.cdist(pa, pb).amin(dim=(-1, -2)) < self.min_distance_m
+                out.append(hit)
+        return torch.cat(out)
+
+    def collides(self, q: Tensor) -> Tensor:
+        """(B,) bool: True where configuration q (B, D) has a self-collision."""
+        return self.colliding_pairs(q).any(dim=1)
+
+    def describe(self, q: Tensor) -> list[tuple[str, str]]:
+        """The colliding link-name pairs of one configuration q (D,)."""
+        hits = self.colliding_pairs(q[None])[0]
+        return [(self.link_names[int(i)], self.link_names[int(j)]) for i, j in self.pairs[hits]]

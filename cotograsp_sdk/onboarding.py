@@ -1,0 +1,57 @@
+"""Full validation of an embodiment: schema, URDF cross-checks, handprint, palm direction.
+
+`coto embodiment validate` and `coto embodiment add` run this; a plugin's contract
+tests run it too (tests/contract.py).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from cotograsp_sdk.embodiment.loading import Embodiment
+from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.errors import SpecError
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.kinematics.collision_geometry import mesh_files
+
+#: Mean move of the finger handprint points from the straight to the canonical pose
+#: along the palm direction must exceed this: fingers curl towards the palm side.
+MIN_CURL_TOWARDS_PALM_M = 0.003
+
+
+def validate(emb: Embodiment) -> tuple[Hand, dict]:
+    """Raise SpecError on the first failing stage; return the hand and a summary."""
+    hand = Hand(emb)  # schema already checked; this checks links/joints/poses against the URDF
+    hp = hand.handprint  # every zone gets points
+    finger = ~torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
+    straight = hp.at(hand.model, hand.model.pose("straight")[None])[0, finger, :3]
+    curled = hp.at(hand.model, hand.model.pose("canonical")[None])[0, finger, :3]
+    v = torch.tensor(emb.spec.palm_direction)
+    curl = float(((curled - straight) @ v).mean())
+    if curl <= MIN_CURL_TOWARDS_PALM_M:
+        raise SpecError(str(emb.spec_path), [(emb.line_of("palm_direction"), "palm_direction",
+            f"fingers move {curl * 1000:.1f} mm along {emb.spec.palm_direction} from the straight to the canonical pose "
+            f"(need > {MIN_CURL_TOWARDS_PALM_M * 1000:.0f} mm): the palm direction must point out of the palm, "
+            "the side the fingers curl towards (or the canonical pose is not curled)")])
+    for name in ("open", "straight", "canonical"):
+        hits = hand.collision.describe(hand.model.pose(name))
+        if hits:
+            raise SpecError(str(emb.spec_path), [(emb.line_of("poses", name), f"poses.{name}",
+                f"the {name} pose self-collides between {hits}; fix the pose or add these to self_collision.ignore_pairs")])
+    counts = {int(z): int((hp.zone == z).sum()) for z in hp.zone_ids()}
+    return hand, {"name": emb.name, "dof": hand.model.dof, "zones": counts, "curl_towards_palm_m": curl}
+
+
+def files_to_copy(emb: Embodiment) -> list[Path]:
+    """URDF, meshes and checkpoint: what `coto embodiment add` stores with the YAML."""
+    files = [emb.urdf_path, *mesh_files(emb.urdf_path)]
+    if emb.checkpoint_path and emb.checkpoint_path.is_file():
+        files.append(emb.checkpoint_path)
+    outside = [f for f in files if not f.is_relative_to(emb.folder)]
+    if outside:
+        raise SpecError(str(emb.spec_path), [(emb.line_of("urdf"), "urdf",
+            f"files the hand needs lie outside the YAML's folder {emb.folder}: {[str(f) for f in outside]}; "
+            "keep the URDF and its meshes under the YAML's folder")])
+    return files

@@ -1,0 +1,105 @@
+"""The embodiment contract: what every hand (built-in, YAML-onboarded or third-party) must satisfy.
+
+Tests here take the fixture `hand` (a loaded `Hand`), built from `embodiment_name`,
+which the SDK's conftest parametrises over `--embodiment=...`.
+"""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.handprint.workspace import WorkspaceParams, build_workspace
+from cotograsp_sdk.onboarding import validate
+from cotograsp_sdk.plugins.registry import get_embodiment
+
+__all__ = [
+    "hand",
+    "test_contract_spec_is_valid",
+    "test_contract_fk_shapes_and_palm_frame",
+    "test_contract_fk_is_differentiable",
+    "test_contract_handprint_size_zones_and_normals",
+    "test_contract_handprint_points_are_fixed_material_points",
+    "test_contract_convention_palm_direction",
+    "test_contract_named_poses_are_collision_free",
+    "test_contract_self_collision_detects_overlap",
+    "test_contract_small_workspace",
+]
+
+
+@pytest.fixture(scope="session")
+def hand(embodiment_name) -> Hand:
+    return Hand(get_embodiment(embodiment_name))
+
+
+def test_contract_spec_is_valid(hand):
+    _, summary = validate(hand.embodiment)
+    assert set(summary["zones"]) == set(hand.spec.zone_ids())
+
+
+def test_contract_fk_shapes_and_palm_frame(hand):
+    q = hand.model.random_q(5, torch.Generator().manual_seed(0))
+    T = hand.model.link_transforms(q)
+    assert T.shape == (5, len(hand.model.link_names), 4, 4)
+    palm = hand.model.link_names.index(hand.spec.palm_link)
+    torch.testing.assert_close(T[:, palm], torch.eye(4).expand(5, 4, 4), atol=1e-5, rtol=0)
+    R = T[..., :3, :3]
+    torch.testing.assert_close(R @ R.transpose(-1, -2), torch.eye(3).expand_as(R), atol=1e-4, rtol=0)
+
+
+def test_contract_fk_is_differentiable(hand):
+    q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
+    hand.handprint.at(hand.model, q)[..., :3].sum().backward()
+    assert q.grad is not None and torch.isfinite(q.grad).all() and q.grad.abs().sum() > 0
+
+
+def test_contract_handprint_size_zones_and_normals(hand):
+    hp = hand.handprint
+    assert hp.num_points == 2048
+    assert hp.zone_ids() == hand.spec.zone_ids()
+    torch.testing.assert_close(hp.normals.norm(dim=1), torch.ones(hp.num_points), atol=1e-4, rtol=0)
+
+
+def test_contract_handprint_points_are_fixed_material_points(hand):
+    hp = hand.handprint
+    q = hand.model.random_q(3, torch.Generator().manual_seed(1))
+    H = hp.at(hand.model, q)
+    T = hand.model.link_transforms(q)
+    # Point i moved back into its link frame is the same link-local point for every q.
+    for b in range(3):
+        Tl = T[b, hp.link_index]
+        local = ((H[b, :, :3] - Tl[:, :3, 3])[:, None, :] @ Tl[:, :3, :3]).squeeze(1)
+        torch.testing.assert_close(local, hp.points, atol=1e-5, rtol=0)
+
+
+def test_contract_convention_palm_direction(hand):
+    """Convention: palm_direction points out of the palm face, where the fingers curl to."""
+    hp = hand.handprint
+    H = hp.at(hand.model, hand.model.pose("straight")[None])[0]
+    palm = torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
+    v = torch.tensor(hand.spec.palm_direction)
+    assert (H[palm, 3:] @ v).mean() > 0.5  # palm handprint normals face the palm direction
+
+
+def test_contract_named_poses_are_collision_free(hand):
+    for name in ("open", "straight", "canonical"):
+        assert hand.collision.describe(hand.model.pose(name)) == [], name
+
+
+def test_contract_self_collision_detects_overlap(hand):
+    # Random configurations of any real hand collide sometimes, and never all the time.
+    q = hand.model.random_q(512, torch.Generator().manual_seed(2))
+    rate = hand.collision.collides(q).float().mean()
+    assert 0.0 < rate < 1.0
+
+
+def test_contract_small_workspace(hand):
+    ws = build_workspace(hand.model, hand.handprint, hand.collision, WorkspaceParams(num_points=512, num_configs=300))
+    p = ws.points
+    assert p.shape == (512, 3) and torch.isfinite(p).all()
+    # Hilbert order: neighbours in index are much closer than random pairs.
+    step = (p[1:] - p[:-1]).norm(dim=1).mean()
+    rand = (p[torch.randperm(512, generator=torch.Generator().manual_seed(0))] - p).norm(dim=1).mean()
+    assert step < 0.3 * rand

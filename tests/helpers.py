@@ -1,0 +1,26 @@
+"""Test helpers: run the real CLI in-process, copy a built-in hand to a scratch folder."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from cotograsp_cli.main import main
+from cotograsp_sdk.plugins.registry import get_registry
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    get_registry(refresh=True)
+    return code, out, err
+
+
+def copy_builtin(name: str, dest: Path) -> Path:
+    """Copy a built-in hand's YAML and URDF into `dest`; returns the YAML path."""
+    emb = get_registry().get(name)
+    dest.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(emb.urdf_path, dest / emb.urdf_path.name)
+    yaml_path = dest / "embodiment.yaml"
+    shutil.copy2(emb.spec_path, yaml_path)
+    return yaml_path

@@ -1,0 +1,34 @@
+"""Pure geometric helpers against their naive twins and hand-checked cases."""
+
+import numpy as np
+import torch
+
+from cotograsp_sdk.ops.hilbert import hilbert_index, hilbert_order
+from cotograsp_sdk.ops.sampling import farthest_point_sampling, farthest_point_sampling_naive, voxel_downsample
+
+
+def test_fps_matches_naive_oracle():
+    pts = np.random.default_rng(0).normal(size=(300, 3)).astype(np.float32)
+    fast = farthest_point_sampling(torch.from_numpy(pts), 40).numpy()
+    np.testing.assert_array_equal(fast, farthest_point_sampling_naive(pts, 40))
+
+
+def test_hilbert_curve_visits_a_full_grid_in_unit_steps():
+    g = np.stack(np.meshgrid(*[np.arange(8)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    h = hilbert_index(g, bits=3)
+    assert sorted(h.tolist()) == list(range(512))  # a bijection onto 0..511
+    path = g[np.argsort(h)]
+    assert (np.abs(np.diff(path, axis=0)).sum(1) == 1).all()  # each step moves to a face neighbour
+
+
+def test_hilbert_order_is_a_permutation():
+    pts = np.random.default_rng(1).uniform(size=(1000, 3))
+    order = hilbert_order(pts)
+    assert sorted(order.tolist()) == list(range(1000))
+
+
+def test_voxel_downsample_keeps_one_point_per_voxel():
+    pts = torch.tensor([[0.0001, 0, 0], [0.0009, 0.0005, 0], [0.0021, 0, 0], [0, 0, 0.0015]])
+    out = voxel_downsample(pts, 0.001)
+    assert len(out) == 3
+    assert torch.equal(out[0], pts[0])

@@ -1,0 +1,58 @@
+"""Onboard the real example-robot-data Allegro URDF (with meshes) from a YAML file alone.
+
+The package is downloaded and the one folder extracted at test time (never committed,
+never installed); skipped with the reason when the registry cannot be reached.
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from cotograsp_sdk.plugins.registry import get_registry
+from helpers import run_cli
+
+PACKAGE = "example-robot-data==6.0.0"
+PREFIX = "cmeel.prefix/share/example-robot-data/robots/allegro_hand_description/"
+
+
+@pytest.fixture(scope="module")
+def vendor_allegro(tmp_path_factory):
+    root = tmp_path_factory.mktemp("erd")
+    proc = subprocess.run([sys.executable, "-m", "pip", "download", "-q", "--no-deps", PACKAGE, "-d", str(root)],
+                          capture_output=True, text=True, timeout=300)
+    wheels = glob.glob(str(root / "*.whl"))
+    if proc.returncode != 0 or not wheels:
+        pytest.skip(f"cannot download {PACKAGE} (offline?): {proc.stderr.strip()[-300:]}")
+    with zipfile.ZipFile(wheels[0]) as z:
+        for name in z.namelist():
+            if name.startswith(PREFIX):
+                z.extract(name, root / "x")
+    return root / "x" / PREFIX
+
+
+def test_vendor_allegro_onboards_by_yaml_alone(capsys, tmp_path, monkeypatch, vendor_allegro):
+    monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
+    ours = get_registry().get("allegro").spec_path.read_text()
+    # Same kinematics and link names as ours; only the name and the URDF path differ.
+    text = ours.replace("name: allegro", "name: erd-allegro").replace(
+        "urdf: allegro_hand_right.urdf", "urdf: urdf/allegro_right_hand.urdf")
+    yaml_path = vendor_allegro / "erd_allegro.yaml"
+    yaml_path.write_text(text)
+    code, out, err = run_cli(capsys, "embodiment", "validate", str(yaml_path))
+    assert code == 0, err
+    code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path))
+    assert code == 0, err
+    stored = tmp_path / "home" / "hands" / "erd-allegro"
+    assert (stored / "urdf" / "allegro_right_hand.urdf").is_file()
+    assert len(list((stored / "meshes").glob("*.STL"))) >= 10  # the visual meshes came along
+    code, out, err = run_cli(capsys, "embodiment", "show", "erd-allegro", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["source"] == "local" and len(data["joints"]) == 16
+    assert {z["id"] for z in data["zones"]} == set(range(1, 18)) | {20, 21, 22}
