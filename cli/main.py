@@ -9,10 +9,10 @@ import warnings
 
 from cotograsp_sdk import __version__
 from cotograsp_sdk.errors import CotoError
-from cotograsp_cli import embodiment
+from cotograsp_cli import embodiment, topology
 
 #: Command groups in the order `coto --help` lists them.
-COMMAND_MODULES = [embodiment]
+COMMAND_MODULES = [embodiment, topology]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -68,40 +68,43 @@ def _line_for(lines: dict[KeyPath, int], loc: KeyPath) -> int | None:
     return None
 
 
-def parse_spec(path: Path) -> EmbodimentSpec:
-    """Validate the YAML at `path` against the schema (no URDF checks yet)."""
+def parse_model(path: Path, model: type[pydantic.BaseModel], schema_version: int):
+    """Validate the YAML at `path` against a pydantic `model` with a `schema_version` field."""
     data, lines = load_yaml_with_lines(path)
     if not isinstance(data, dict):
-        raise SpecError(str(path), [(1, "", "expected a mapping of keys (name:, urdf:, ...) at the top level")])
+        raise SpecError(str(path), [(1, "", "expected a mapping of keys at the top level")])
     version = data.get("schema_version")
-    if version != SCHEMA_VERSION:
+    if version != schema_version:
         raise SpecError(
             str(path),
-            [(lines.get(("schema_version",), 1), "schema_version", f"got {version!r}; this SDK reads schema_version: {SCHEMA_VERSION}")],
+            [(lines.get(("schema_version",), 1), "schema_version", f"got {version!r}; this SDK reads schema_version: {schema_version}")],
         )
     try:
-        return EmbodimentSpec.model_validate(data)
+        return model.model_validate(data)
     except pydantic.ValidationError as err:
         problems = []
         for e in err.errors():
             loc = tuple(e["loc"])
-            # pydantic adds the union/tag member name to some locations; drop non-data parts.
-            loc = tuple(p for p in loc if not (isinstance(p, str) and p.startswith("function-")))
             msg = e["msg"]
             if e["type"] == "extra_forbidden":
-                model_fields = _allowed_keys(loc[:-1])
-                msg = f"unknown key; allowed here: {', '.join(model_fields)}" if model_fields else "unknown key"
+                allowed = _allowed_keys(model, loc[:-1])
+                msg = f"unknown key; allowed here: {', '.join(allowed)}" if allowed else "unknown key"
             elif e["type"] == "missing":
                 msg = "required field is missing"
-            elif "input" in e and e["type"] not in ("value_error",):
+            elif "input" in e and e["type"] != "value_error":
                 msg = f"{msg} (got {e['input']!r})"
             problems.append((_line_for(lines, loc), ".".join(map(str, loc)), msg))
         raise SpecError(str(path), problems) from None
 
 
-def _allowed_keys(loc: KeyPath) -> list[str]:
-    """Field names of the model that sits at `loc` in the spec (for 'unknown key' hints)."""
-    model: Any = EmbodimentSpec
+def parse_spec(path: Path) -> EmbodimentSpec:
+    """Validate an embodiment YAML against the schema (no URDF checks yet)."""
+    return parse_model(path, EmbodimentSpec, SCHEMA_VERSION)
+
+
+def _allowed_keys(root: type[pydantic.BaseModel], loc: KeyPath) -> list[str]:
+    """Field names of the model that sits at `loc` under `root` (for 'unknown key' hints)."""
+    model: Any = root
     for part in loc:
         if isinstance(part, int):
             continue

@@ -1,0 +1,113 @@
+"""`coto topology list|show` and `coto classify`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cotograsp_sdk.grasp_file import read_grasp_file, write_grasp_file
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.objects.loading import load_object
+from cotograsp_sdk.plugins.registry import get_registry
+from cotograsp_sdk.taxonomy import zone_name
+from cotograsp_sdk.topology.classify import CONTACT_SURFACE_SAMPLES, classify_grasp
+from cotograsp_sdk.topology.templates import HandTopologies, default_templates
+from cotograsp_cli.common import print_json, table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("topology", help="the contact-topology templates M1..M21, per hand")
+    s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    q = s.add_parser("list", help="topologies (all, or those valid on --hand)")
+    q.add_argument("--hand", help="restrict to the topologies valid on this hand")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=cmd_list)
+    q = s.add_parser("show", help="one topology's zones, optionally drawn on the hand")
+    q.add_argument("topology", help="M3, m3 or a Feix number like F24")
+    q.add_argument("--hand", required=True)
+    q.add_argument("--render", metavar="PNG", help="draw the template's zones on the hand's handprint")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=cmd_show)
+
+    c = sub.add_parser("classify", help="recognise the contact topology of each grasp in a grasp file")
+    c.add_argument("grasps", help="grasp JSON (see docs/grasp_file.md)")
+    c.add_argument("--mode", choices=["euclidean", "aligned"], default="euclidean", help="contact test (default: within 5 mm)")
+    c.add_argument("--out", help="write the grasp file back with a 'recognition' entry per grasp")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=cmd_classify)
+
+
+def _rows(topologies) -> list[dict]:
+    return [{"id": t.id, "name": t.template.name, "group": t.template.group, "feix": t.template.feix,
+             "palm": t.template.palm, "zones": sorted(t.zones), "zone_names": [zone_name(z) for z in sorted(t.zones)]}
+            for t in topologies]
+
+
+def _for_hand(name: str) -> HandTopologies:
+    emb = get_registry().get(name)
+    return HandTopologies(emb.spec.zone_ids(), hand_name=name)
+
+
+def cmd_list(args) -> int:
+    if args.hand:
+        ht = _for_hand(args.hand)
+        rows = _rows(ht.valid)
+        notes = [f"{k} equals {v} on {args.hand}" for k, v in ht.replaced.items()]
+    else:
+        rows = _rows(HandTopologies(list(range(1, 23)), "the canonical hand").valid)
+        notes = []
+    if args.json:
+        print_json(rows)
+        return 0
+    print(table([[r["id"], r["name"], r["group"], ",".join(f"F{f}" for f in r["feix"]), " ".join(r["zone_names"])]
+                 for r in rows], ["id", "name", "group", "feix", "zones"]))
+    print(f"\n{len(rows)} topologies" + (f" on {args.hand}" if args.hand else "") + ("; " + "; ".join(notes) if notes else ""))
+    return 0
+
+
+def cmd_show(args) -> int:
+    ht = _for_hand(args.hand)
+    t = ht.get(args.topology)
+    row = _rows([t])[0] | {"description": t.template.description}
+    if args.json:
+        print_json(row)
+    else:
+        print(f"{row['id']}  {row['name']}  ({row['group']}, Feix {', '.join(map(str, row['feix']))})\n  {row['description']}")
+        for z, n in zip(row["zones"], row["zone_names"]):
+            print(f"  zone {z:2d}  {n}")
+    if args.render:
+        from cotograsp_sdk.viz import render_handprint
+
+        hand = load_hand(args.hand)
+        hp = hand.handprint
+        pts = hp.at(hand.model, hand.model.pose("canonical")[None])[0, :, :3].numpy()
+        render_handprint(args.render, f"{t.id} ({t.template.name}) on {args.hand}: zones in colour", pts,
+                         hp.zone.numpy(), highlight=set(t.zones))
+        if not args.json:
+            print(f"wrote {args.render}")
+    return 0
+
+
+def cmd_classify(args) -> int:
+    data = read_grasp_file(args.grasps)
+    hand = load_hand(data["hand"])
+    obj_path = Path(data["object"]["path"])
+    if not obj_path.is_absolute():
+        obj_path = Path(args.grasps).resolve().parent / obj_path
+    obj = load_object(obj_path, scale=data["object"].get("scale"))
+    samples = obj.surface_samples(CONTACT_SURFACE_SAMPLES)
+    rows = []
+    for i, g in enumerate(data["grasps"]):
+        rec = classify_grasp(hand, obj, np.asarray(g["T_palm_object"]), g["joints"], args.mode, samples)
+        g["recognition"] = rec.to_dict()
+        rows.append({"index": i, "requested": g.get("requested_topology"), **rec.to_dict()})
+    if args.out:
+        write_grasp_file(args.out, {k: v for k, v in data.items() if k not in ("format", "format_version")})
+    if args.json:
+        print_json(rows)
+    else:
+        print(table([[r["index"], r["requested"] or "-", r["label"], f"{r['score']:.3f}", ",".join(r["tied"]) or "-",
+                      " ".join(map(str, r["observed_zones"]))] for r in rows],
+                    ["grasp", "requested", "recognised", "score", "tied", "zones in contact"]))
+    return 0

@@ -1,0 +1,70 @@
+"""Hand-posed grasps on primitive objects, for recogniser tests.
+
+Joint values are chosen by hand (Shadow pinches by a small random search around a
+pinch, then frozen here). The sphere is then placed so that it is tangent to the
+intended zones: its centre minimises the spread of the distances to those zones'
+nearest points, and its radius is their mean plus 2 mm of squeeze.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+import trimesh
+
+#: Radius added to the fitted sphere so the intended zones are touched (< the 5 mm contact gate).
+SQUEEZE_M = 0.002
+
+CASES = {
+    "allegro": {
+        "M3": ({"joint_1.0": 0.6, "joint_2.0": 0.5, "joint_3.0": 0.4, "joint_12.0": 1.3, "joint_13.0": 0.3, "joint_14.0": 0.5, "joint_15.0": 0.5}, [10, 11, 22]),
+        "M4": ({"joint_1.0": 0.6, "joint_2.0": 0.5, "joint_3.0": 0.4, "joint_5.0": 0.6, "joint_6.0": 0.5, "joint_7.0": 0.4, "joint_12.0": 1.3, "joint_13.0": 0.3, "joint_14.0": 0.5, "joint_15.0": 0.5}, [10, 11, 14, 15, 22]),
+        "M5": ({"joint_1.0": 0.6, "joint_2.0": 0.5, "joint_3.0": 0.4, "joint_5.0": 0.6, "joint_6.0": 0.5, "joint_7.0": 0.4, "joint_9.0": 0.6, "joint_10.0": 0.5, "joint_11.0": 0.4, "joint_12.0": 1.3, "joint_13.0": 0.3, "joint_14.0": 0.5, "joint_15.0": 0.5}, [10, 11, 14, 15, 17, 22]),
+        "M21": ({"joint_1.0": 0.9, "joint_2.0": 0.9, "joint_3.0": 0.9, "joint_5.0": 0.9, "joint_6.0": 0.9, "joint_7.0": 0.9, "joint_9.0": 0.9, "joint_10.0": 0.9, "joint_11.0": 0.9, "joint_12.0": 1.3, "joint_13.0": 0.6, "joint_14.0": 0.6, "joint_15.0": 0.6}, [1, 3, 6, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 20, 21, 22]),
+    },
+    "shadow": {
+        "M2": ({"FFJ3": 0.93, "FFJ2": 1.1, "FFJ1": 0.37, "THJ5": 0.4, "THJ4": 0.85, "THJ2": -0.23, "THJ1": 0.64}, [9, 11, 22]),
+        "M3": ({"FFJ3": 0.88, "FFJ2": 0.5, "FFJ1": 0.87, "THJ5": 0.44, "THJ4": 1.2, "THJ2": 0.03, "THJ1": 0.13}, [10, 11, 22]),
+        "M4": ({"FFJ3": 0.57, "FFJ2": 0.9, "FFJ1": 1.14, "MFJ3": 0.57, "MFJ2": 0.9, "MFJ1": 1.14, "THJ5": 0.39, "THJ4": 1.16, "THJ2": -0.25, "THJ1": 0.46}, [10, 11, 14, 15, 22]),
+        "M12": ({"FFJ3": 0.9, "FFJ2": 0.5, "FFJ1": 0.3, "THJ5": 0.9, "THJ4": 1.2, "THJ2": 0.3, "THJ1": 0.3}, [8, 9, 10, 11, 20, 21, 22]),
+        "M20": ({"FFJ3": 1.0, "FFJ2": 1.0, "FFJ1": 0.8, "MFJ3": 1.0, "MFJ2": 1.0, "MFJ1": 0.8, "RFJ3": 1.0, "RFJ2": 1.0, "RFJ1": 0.8, "LFJ3": 1.0, "LFJ2": 1.0, "LFJ1": 0.8}, [1, 3, 6, 8, 12, 16, 18, 10, 14, 17, 19]),
+        "M21": ({"FFJ3": 1.0, "FFJ2": 1.0, "FFJ1": 0.8, "MFJ3": 1.0, "MFJ2": 1.0, "MFJ1": 0.8, "RFJ3": 1.0, "RFJ2": 1.0, "RFJ1": 0.8, "LFJ3": 1.0, "LFJ2": 1.0, "LFJ1": 0.8, "THJ5": 0.9, "THJ4": 1.2, "THJ2": 0.3, "THJ1": 0.5}, [1, 2, 3, 6, 8, 12, 16, 18, 10, 14, 17, 19, 20, 21, 22]),
+    },
+}
+
+
+def pose(hand, joints: dict[str, float]) -> torch.Tensor:
+    q = hand.model.pose("straight").clone()
+    for name, value in joints.items():
+        q[hand.spec.joints.index(name)] = value
+    return q
+
+
+def tangent_sphere(H: torch.Tensor, zone: torch.Tensor, zones: list[int], steps: int = 300) -> tuple[np.ndarray, float]:
+    """Centre (3,) and radius of a sphere touching the given zones of handprint H (N, 3)."""
+    groups = [H[zone == k] for k in zones]
+    centroids = torch.stack([g.mean(0) for g in groups])
+    targets = []
+    for i, g in enumerate(groups):  # each zone's 10 points facing the other zones
+        others = torch.cat([centroids[:i], centroids[i + 1:]]).mean(0)
+        targets.append(g[torch.argsort((g - others).norm(dim=1))[:10]])
+    c = centroids.mean(0).clone().requires_grad_(True)
+    opt = torch.optim.Adam([c], lr=2e-3)
+    for _ in range(steps):
+        d = torch.stack([(t - c).norm(dim=1).min() for t in targets])
+        loss = ((d - d.mean()) ** 2).sum() + 1e-3 * d.mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    d = torch.stack([(t - c).norm(dim=1).min() for t in targets]).detach()
+    return c.detach().numpy().astype(float), float(d.mean()) + SQUEEZE_M
+
+
+def posed_sphere(hand, joints, zones) -> tuple[torch.Tensor, trimesh.Trimesh]:
+    """(q, sphere mesh in the palm frame) for one case."""
+    q = pose(hand, joints)
+    H = hand.handprint.at(hand.model, q[None])[0, :, :3].detach()
+    centre, radius = tangent_sphere(H, hand.handprint.zone, zones)
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=radius)
+    sphere.apply_translation(centre)
+    return q, sphere
