@@ -15,9 +15,14 @@ $(STAMP): pyproject.toml embodiments/shadow/pyproject.toml embodiments/allegro/p
 	$(BIN)/pip install -q -c constraints.txt -e '.[dev]' -e embodiments/shadow -e embodiments/allegro
 	touch $(STAMP)
 
+# Until grasp synthesis lands (`coto grasp`), the main job shows the hands, their
+# handprints and workspaces, and a topology template drawn on the hand.
 demo: setup
 	$(BIN)/coto embodiment list
 	$(BIN)/coto embodiment show allegro
+	$(BIN)/coto topology list --hand allegro
+	$(BIN)/coto topology show M3 --hand allegro --render out/allegro_M3.png
+	$(BIN)/coto embodiment render allegro --out out/allegro_handprint.png
 
 test: setup
 	$(BIN)/python -m pytest -q
