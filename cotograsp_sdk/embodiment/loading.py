@@ -85,7 +85,7 @@ def parse_model(path: Path, model: type[pydantic.BaseModel], schema_version: int
         problems = []
         for e in err.errors():
             loc = tuple(e["loc"])
-            msg = e["msg"]
+            msg = e["msg"].removeprefix("Value error, ")
             if e["type"] == "extra_forbidden":
                 allowed = _allowed_keys(model, loc[:-1])
                 msg = f"unknown key; allowed here: {', '.join(allowed)}" if allowed else "unknown key"
