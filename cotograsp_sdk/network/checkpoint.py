@@ -1,0 +1,68 @@
+"""Checkpoints: weights as safetensors plus a JSON record of what they belong to.
+
+    model.safetensors   weights only (no pickled code)
+    model.json          config, hand name, spec hash, class count, workspace params,
+                        validation metrics, training steps, commit
+
+Loading for another hand or a changed spec is a CheckpointMismatchError, not garbage.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import torch
+from safetensors.torch import load_file, save_file
+
+from cotograsp_sdk.errors import CheckpointMismatchError, CotoError
+from cotograsp_sdk.io import atomic_write, atomic_write_json
+from cotograsp_sdk.network.config import NetworkConfig
+from cotograsp_sdk.network.model import ContactTopologyNet
+
+WEIGHTS_NAME = "model.safetensors"
+META_NAME = "model.json"
+
+
+def save_model(folder: Path, model: ContactTopologyNet, meta: dict) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    state = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
+    atomic_write(folder / WEIGHTS_NAME, lambda tmp: save_file(state, tmp))
+    atomic_write_json(folder / META_NAME, {**meta, "config": model.cfg.to_dict()})
+    return folder / WEIGHTS_NAME
+
+
+def read_meta(weights: Path) -> dict:
+    meta_path = weights.with_name(META_NAME)
+    if not meta_path.is_file():
+        raise CotoError(f"checkpoint {weights}: its record {meta_path.name} is missing next to it")
+    return json.loads(meta_path.read_text())
+
+
+def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int | None = None) -> tuple[ContactTopologyNet, dict]:
+    """The network of `weights`, after checking it belongs to this hand and spec."""
+    if not weights.is_file():
+        raise CotoError(f"checkpoint {weights} not found; train one with `coto train --hand {hand_name}`")
+    meta = read_meta(weights)
+    if meta.get("hand") != hand_name or meta.get("spec_hash") != spec_hash:
+        raise CheckpointMismatchError(
+            f"checkpoint {weights} was trained for hand {meta.get('hand')!r} (spec {meta.get('spec_hash')}), "
+            f"not {hand_name!r} (spec {spec_hash}); retrain with `coto train --hand {hand_name}`")
+    cfg = NetworkConfig.from_dict(meta["config"])
+    if num_classes is not None and cfg.num_classes != num_classes:
+        raise CheckpointMismatchError(f"checkpoint {weights} predicts {cfg.num_classes} classes, this SDK needs {num_classes}")
+    model = ContactTopologyNet(cfg)
+    model.load_state_dict(load_file(str(weights)))
+    model.eval()
+    return model, meta
+
+
+def save_training_state(path: Path, model, optimizer, scheduler, step: int, history: list) -> None:
+    """Everything to resume: tensors and plain numbers only, read back with weights_only=True."""
+    state = {"model": model.state_dict(), "optimizer": optimizer.state_dict(), "scheduler": scheduler.state_dict(),
+             "step": step, "history": history}
+    atomic_write(path, lambda tmp: torch.save(state, tmp))
+
+
+def load_training_state(path: Path) -> dict:
+    return torch.load(path, weights_only=True)

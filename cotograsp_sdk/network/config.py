@@ -1,0 +1,92 @@
+"""Network sizes as a config with named presets (method.md section 5, seed Table 4).
+
+`paper` equals Table 4 (for large GPUs). `cpu` is the shipped default, sized by
+measurement on a 2-core laptop-class CPU (benchmarks/results/network.json).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+from cotograsp_sdk.errors import UnknownNameError
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    # Inputs and workspace
+    num_input_points: int = 512  # points of the input cloud (handprint or object surface)
+    num_workspace_points: int = 1024  # N_W basis points (tokens)
+    graph_k: int = 16  # K of the static kNN graph
+    projection_k: int = 5  # k nearest input points per workspace point
+    aligned_gamma: float = 2.0
+    # exp(-D_raw / projection_length_m): D_raw is in metres, so without a length scale
+    # exp(-D) would be ~1 everywhere in reach and empty space would not fade.
+    projection_length_m: float = 0.01
+    # Training label gate: a workspace point is labelled with the zone of the nearest active
+    # handprint point within this aligned distance. Must exceed the workspace spacing, or
+    # zones fall between basis points: measured on 64 samples, the ground-truth labels hold
+    # every template zone (label-consistency 1.0 on both hands) at N_W 1024 with 15 mm, but
+    # only 0.72 (Allegro) / 0.92 (Shadow) with the code's 9 mm (right for N_W 8192).
+    label_distance_m: float = 0.015
+    # Point encoder: EdgeConv widths after the 12-d edge feature; concat -> F_P
+    edge_layers: tuple[int, ...] = (32, 64, 64)
+    point_features: int = 96  # F_P = F_W
+    # Conditioning and encoder
+    topology_embedding: int = 32  # F_T
+    encoder_blocks: int = 2
+    encoder_heads: int = 4
+    encoder_ffn_mult: int = 2
+    dropout: float = 0.0
+    # Posterior / CVAE
+    label_embedding: tuple[int, ...] = (64, 32)  # F_A MLP
+    pooling_heads: int = 4
+    global_latent: int = 128  # Z
+    latent_hidden: int = 128
+    latent_dim: int = 32  # psi
+    num_classes: int = 23  # 22 canonical zones + background (class = zone id)
+    num_topologies: int = 21  # template slots M1..M21 (embedding rows)
+    # Training
+    batch_size: int = 16
+    learning_rate: float = 3e-4
+    beta_kl: float = 0.01  # code value; the paper's is 0.1
+    background_weight: float = 0.2  # CE weight of class 0: most workspace points are background
+
+    @property
+    def token_dim(self) -> int:
+        return self.point_features + self.topology_embedding
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "NetworkConfig":
+        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        return cls(**kw)
+
+
+PRESETS: dict[str, NetworkConfig] = {
+    # Seed Table 4 (4 x A100, ~35 h): N_W 8192, DGCNN [12, 64, 64, 128, 256, 512] -> 1024,
+    # F_T 64, encoder 1088 x 4 blocks x 8 heads, F_A [128, 64], Z 1024, hidden 512, psi 64.
+    "paper": NetworkConfig(
+        num_input_points=2048, num_workspace_points=8192, edge_layers=(64, 64, 128, 256, 512),
+        point_features=1024, topology_embedding=64, encoder_blocks=4, encoder_heads=8, encoder_ffn_mult=4,
+        label_embedding=(128, 64), pooling_heads=8, global_latent=1024, latent_hidden=512, latent_dim=64,
+        batch_size=32, learning_rate=1e-5, beta_kl=0.1, background_weight=1.0, label_distance_m=0.009,
+    ),
+    # Measured on this 2-core CPU (batch 16): N_W 1024 and 512 input points take 1.7 s per
+    # training step; N_W 512 takes 0.9 s but needs a 20 mm label gate and then still loses
+    # zones on Shadow (ground-truth label consistency 0.84).
+    "cpu": NetworkConfig(),
+    # For tests: trains a few steps in seconds.
+    "tiny": NetworkConfig(num_input_points=256, num_workspace_points=256, edge_layers=(16, 16), point_features=32,
+                          topology_embedding=8, encoder_blocks=1, encoder_heads=2, label_embedding=(16, 8),
+                          pooling_heads=2, global_latent=32, latent_hidden=32, latent_dim=8, batch_size=4,
+                          learning_rate=1e-3),
+}
+
+
+def preset(name: str, **overrides) -> NetworkConfig:
+    if name not in PRESETS:
+        raise UnknownNameError(f"unknown network preset {name!r}; valid: {', '.join(PRESETS)}")
+    return replace(PRESETS[name], **overrides)
