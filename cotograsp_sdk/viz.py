@@ -64,3 +64,23 @@ def render_handprint(path, title: str, points: np.ndarray, zone: np.ndarray, wor
     fig.suptitle(title)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def render_grasp(path, title: str, hand_points: np.ndarray, zone: np.ndarray, object_points: np.ndarray,
+                 contacts: np.ndarray | None = None, views=((20, -60), (20, 30), (80, -90))) -> None:
+    """Hand handprint (N, 3) coloured by zone, the object's surface samples (M, 3) in grey and
+    optional predicted contact points (K, 3) in black, all in the palm frame."""
+    fig = plt.figure(figsize=(4.2 * len(views), 4.6))
+    colours = zone_colours(zone)
+    both = np.concatenate([hand_points, object_points])
+    for k, (elev, azim) in enumerate(views):
+        ax = fig.add_subplot(1, len(views), k + 1, projection="3d")
+        ax.scatter(object_points[:, 0], object_points[:, 1], object_points[:, 2], c="0.55", s=1, alpha=0.25, depthshade=False)
+        ax.scatter(hand_points[:, 0], hand_points[:, 1], hand_points[:, 2], c=colours, s=3, depthshade=False)
+        if contacts is not None and len(contacts):
+            ax.scatter(contacts[:, 0], contacts[:, 1], contacts[:, 2], c="k", s=6, marker="x")
+        ax.view_init(elev=elev, azim=azim)
+        _equal_axes(ax, both)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    save_figure(fig, path)

@@ -79,11 +79,15 @@ def _mesh_from_urdf(path: Path) -> tuple[Path, float]:
 
 def _load_mesh(path: Path) -> trimesh.Trimesh:
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        # process=False first: processing would silently drop NaN vertices.
+        loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as err:  # noqa: BLE001 - trimesh raises many kinds
         raise _fail(path, f"cannot read mesh: {err}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise _fail(path, "the mesh is empty (no faces)")
+    if not np.isfinite(loaded.vertices).all():
+        raise _fail(path, "it has NaN or infinite coordinates")
+    loaded.process(validate=True)
     return loaded
 
 

@@ -1,0 +1,84 @@
+"""Objects benchmark: preprocessing time per object, SDF query throughput, SDF accuracy.
+
+    .venv/bin/python benchmarks/bench_objects.py [--limit 25] [--out benchmarks/results/objects.json]
+
+Preprocessing (load + dense samples + 64^3 SDF grid, no cache) is timed on the first
+`--limit` dev objects; accuracy compares the grid SDF with trimesh's exact signed distance
+on 10k random points around each of 10 dev objects.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+import trimesh
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--limit", type=int, default=25)
+    ap.add_argument("--out", default="benchmarks/results/objects.json")
+    args = ap.parse_args()
+    os.environ["COTO_HOME"] = tempfile.mkdtemp(prefix="coto-bench-")
+    from cotograsp_sdk.io import atomic_write_json
+    from cotograsp_sdk.objects.geometry import ObjectGeometry
+    from cotograsp_sdk.objects.sets import object_set
+
+    refs = object_set("dev")[: args.limit]
+    prep, geos = [], []
+    for ref in refs:
+        t = time.perf_counter()
+        geo = ObjectGeometry(ref.load(), use_cache=False)
+        prep.append(time.perf_counter() - t)
+        geos.append((ref, geo))
+    rng = np.random.default_rng(0)
+    q = torch.tensor(rng.uniform(-0.08, 0.08, (100_000, 3)), dtype=torch.float32)
+    geo0 = geos[0][1]
+    geo0.signed_distance(q)
+    t = time.perf_counter()
+    for _ in range(10):
+        geo0.signed_distance(q)
+    per_call = (time.perf_counter() - t) / 10
+    qg = q.clone().requires_grad_(True)
+    t = time.perf_counter()
+    geo0.signed_distance(qg).sum().backward()
+    grad_call = time.perf_counter() - t
+    accuracy = []
+    for ref, geo in geos[:10]:
+        mesh = geo.obj.mesh
+        lo, hi = mesh.bounds
+        pts = rng.uniform(lo - 0.01, hi + 0.01, (10_000, 3))
+        exact = -trimesh.proximity.signed_distance(mesh, pts)  # trimesh: positive inside
+        err = np.abs(geo.signed_distance(torch.tensor(pts, dtype=torch.float32)).numpy() - exact) * 1e3
+        accuracy.append({"object": ref.name, "watertight": bool(mesh.is_watertight), "max_mm": round(float(err.max()), 3),
+                         "p99_mm": round(float(np.percentile(err, 99)), 3), "mean_mm": round(float(err.mean()), 4)})
+        print(accuracy[-1])
+    report = {
+        "benchmark": "objects",
+        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__},
+        "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip(),
+        "preprocess_objects": len(prep),
+        "preprocess_median_s": round(statistics.median(prep), 3),
+        "preprocess_max_s": round(max(prep), 3),
+        "sdf_query_100k_ms": round(per_call * 1e3, 2),
+        "sdf_query_points_per_s": int(100_000 / per_call),
+        "sdf_query_with_gradient_100k_ms": round(grad_call * 1e3, 2),
+        "sdf_accuracy_vs_trimesh_exact": accuracy,
+        "sdf_accuracy_mean_of_means_mm": round(float(np.mean([a["mean_mm"] for a in accuracy])), 4),
+        "sdf_accuracy_max_mm": round(float(max(a["max_mm"] for a in accuracy)), 3),
+    }
+    atomic_write_json(Path(args.out), report)
+    print({k: v for k, v in report.items() if k != "sdf_accuracy_vs_trimesh_exact"})
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,106 @@
+"""`coto grasp`: synthesise grasps of an object with a requested contact topology."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.grasp_file import write_grasp_file
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.objects.loading import load_object
+from cotograsp_sdk.objects.sets import object_set
+from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, Options, grasp_record_header
+
+
+def register(sub) -> None:
+    p = sub.add_parser("grasp", help="synthesise grasps with a requested contact topology")
+    p.add_argument("--hand", required=True)
+    p.add_argument("--topology", required=True, help="M3, m3 or a Feix number like F24")
+    p.add_argument("--object", help="mesh, object URDF or point cloud (default: the bundled mug)")
+    p.add_argument("--scale", type=float, help="multiply the object's coordinates by this")
+    p.add_argument("--size", type=float, help="rescale the object so its largest extent is this (m)")
+    p.add_argument("--num", type=int, default=1, help="grasps to synthesise")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="grasps.json", help="grasp JSON (an .npz with the arrays is written beside it)")
+    p.add_argument("--render", help="PNG of the first grasp from a few viewpoints")
+    p.add_argument("--sim", action="store_true", help="run the physics check (needs the PyBullet check, issue 7)")
+    p.add_argument("--no-label-check", action="store_true", help="ablation: skip the label-consistency check")
+    p.add_argument("--no-force-closure", action="store_true", help="ablation: skip the force-closure check")
+    p.add_argument("--resample-budget", type=int, default=20, help="network samples per pose (paper: 20)")
+    p.set_defaults(func=cmd_grasp)
+
+
+def cmd_grasp(args) -> int:
+    if args.sim:
+        raise CotoError("--sim: the PyBullet physics check is not part of this SDK version yet; run without --sim")
+    if args.num < 1:
+        raise CotoError(f"--num must be at least 1, got {args.num}")
+    out = Path(args.out)
+    if out.exists() and out.is_dir():
+        raise CotoError(f"--out {out} is a folder; give a file name like grasps.json")
+    hand = load_hand(args.hand)
+    if args.object:
+        obj = load_object(args.object, scale=args.scale, target_size_m=args.size)
+    else:
+        obj = object_set("default")[0].load()
+    synth = GraspSynthesizer(hand, options=Options(label_check=not args.no_label_check,
+                                                   force_closure=not args.no_force_closure,
+                                                   resample_budget=args.resample_budget))
+    synth.predictor.topologies.get(args.topology)  # unknown/unsupported topology fails before any work
+    t0 = time.perf_counter()
+    result = synth.run(obj, args.topology, num=args.num, seed=args.seed)
+    wall = time.perf_counter() - t0
+    header = grasp_record_header(hand, obj, synth, args.seed, args.num, args.topology, result, wall)
+    write_grasp_file(out, {**header, "grasps": result["grasps"]})
+    _write_npz(out.with_suffix(".npz"), hand, result["grasps"])
+    for i, g in enumerate(result["grasps"]):
+        r = g["recognition"]
+        print(f"grasp {i}: recognised {r['label']} (score {r['score']:.2f}, zones {r['observed_zones']}), "
+              f"E_dist {g['energy']['dist']:.2e}, max penetration {g['max_penetration_mm']:.1f} mm, resamples {g['resamples']}")
+    t = header["timings_s"]
+    print(f"{len(result['grasps'])}/{args.num} grasps of {obj.path.name} with {result['topology']} on {hand.name} in "
+          f"{wall:.2f} s ({t['per_grasp_excluding_preprocessing']:.3f} s per grasp after {t['object_preprocessing']:.2f} s "
+          f"object preprocessing) -> {out}")
+    if len(result["grasps"]) < args.num:
+        print(f"warning: only {len(result['grasps'])} of {args.num} grasps found within the budget", file=sys.stderr)
+    if args.render:
+        _render(args.render, hand, obj, result["grasps"][0])
+        print(f"wrote {args.render}")
+    return 0
+
+
+def _write_npz(path: Path, hand, grasps: list[dict]) -> None:
+    from cotograsp_sdk.io import atomic_write
+
+    arrays = {
+        "joints": np.array([[g["joints"][j] for j in hand.spec.joints] for g in grasps]),
+        "squeezed_joints": np.array([[g["squeezed_joints"][j] for j in hand.spec.joints] for g in grasps]),
+        "T_palm_object": np.array([g["T_palm_object"] for g in grasps]),
+        "T_palm_object_approach": np.array([g["T_palm_object_approach"] for g in grasps]),
+        "joint_names": np.array(hand.spec.joints),
+    }
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    atomic_write(path, write)
+
+
+def _render(path: str, hand, obj, g: dict) -> None:
+    from cotograsp_sdk.viz import render_grasp
+
+    q = torch.tensor([[g["joints"][j] for j in hand.spec.joints]], dtype=torch.float32)
+    with torch.no_grad():
+        H = hand.handprint.at(hand.model, q)[0, :, :3].numpy()
+    pts, _ = obj.surface_samples(3000)
+    T = np.asarray(g["T_palm_object"]) @ obj.T_original_centred
+    P = pts @ T[:3, :3].T + T[:3, 3]
+    r = g["recognition"]
+    render_grasp(path, f"{hand.name} {g['requested_topology']} on {obj.path.name}: recognised {r['label']} "
+                 f"(score {r['score']:.2f}), zones in contact {r['observed_zones']}", H, hand.handprint.zone.numpy(), P)

@@ -1,0 +1,78 @@
+"""Inference API: an object surface in the palm frame + topologies -> per-workspace-point zones.
+
+    predictor = ContactPredictor(load_hand("allegro"))          # the hand's shipped checkpoint
+    pred = predictor.predict(points, normals, ["M3", "M21"], num_samples=8)
+    pred.labels   # (T, S, W) zone id per workspace point (0 = no contact)
+    pred.probs    # (T, S, W, C) class probabilities
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from torch import Tensor
+
+from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.handprint.workspace import WorkspaceParams
+from cotograsp_sdk.network.checkpoint import load_model
+from cotograsp_sdk.network.data import topology_index
+from cotograsp_sdk.topology.templates import HandTopologies
+
+NUM_CLASSES = 23
+
+
+@dataclass
+class Prediction:
+    topologies: list[str]
+    labels: Tensor  # (T, S, W) long
+    probs: Tensor  # (T, S, W, C)
+    workspace: Tensor  # (W, 3) palm frame, metres
+
+    def contacts(self, t: int, s: int) -> dict[int, Tensor]:
+        """zone id -> (n, 3) predicted contact workspace points of topology t, sample s."""
+        lab = self.labels[t, s]
+        return {int(z): self.workspace[lab == z] for z in torch.unique(lab) if int(z) != 0}
+
+
+class ContactPredictor:
+    def __init__(self, hand: Hand, weights: str | Path | None = None):
+        path = Path(weights) if weights else hand.embodiment.checkpoint_path
+        if path is None:
+            raise CotoError(f"hand {hand.name!r} declares no checkpoint; train one with `coto train --hand {hand.name}`"
+                            " and set `checkpoint:` in its YAML, or pass weights=")
+        self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES)
+        self.cfg = self.model.cfg
+        w = self.meta["workspace"]
+        self.workspace = hand.workspace(WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
+        self.topologies = HandTopologies(hand.spec.zone_ids(), hand.name)
+        self.weights_path = path
+        self.hand_classes = torch.zeros(NUM_CLASSES, dtype=torch.bool)
+        self.hand_classes[[0, *hand.spec.zone_ids()]] = True
+
+    @torch.no_grad()
+    def predict(self, points: Tensor, outward_normals: Tensor, topologies: list[str], num_samples: int = 1,
+                generator: torch.Generator | None = None) -> Prediction:
+        """Args:
+            points: (N, 3) object surface points in the palm frame, metres.
+            outward_normals: (N, 3) the object's outward unit normals; inverted here (the
+                network sees a negative mould of the hand, method.md section 4).
+            topologies: names ("M3", "F24", ...); num_samples: z draws per topology.
+        """
+        ids = [self.topologies.get(t).id for t in topologies]
+        n = self.cfg.num_input_points
+        T, S = len(ids), num_samples
+        pick = torch.randint(len(points), (T * S, n), generator=generator) if len(points) != n else \
+            torch.arange(n).expand(T * S, n)
+        cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick]  # (T*S, n, 6)
+        slots = torch.tensor([topology_index(int(i[1:])) for i in ids]).repeat_interleave(S)
+        tokens = self.model.tokens(cloud, slots, self.workspace)
+        z = torch.randn(T * S, self.cfg.latent_dim, generator=generator)
+        logits = self.model.decode(tokens, z)
+        # Zones the hand does not have cannot be predicted (the topology's zones are not
+        # imposed: whether the network respects them is what the label check tests).
+        logits[..., ~self.hand_classes] = float("-inf")
+        probs = logits.softmax(-1).view(T, S, -1, self.cfg.num_classes)
+        return Prediction(ids, probs.argmax(-1), probs, self.workspace)

@@ -1,0 +1,69 @@
+"""Force-closure check of predicted contacts (seed section D).
+
+Per predicted zone: the barycentre of its workspace points, projected onto the object
+(nearest surface point; dropped when farther than MAX_PROJECTION_M). Coulomb friction
+cones with FRICTION_EDGES edges; force closure iff the origin lies strictly inside the
+convex hull of the unit contact wrenches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+#: Coulomb friction coefficient of the check (paper: 0.3).
+FRICTION_MU = 0.3
+#: Edges of the linearised friction cone (paper: 8).
+FRICTION_EDGES = 8
+#: A zone barycentre farther than this from the object is not a contact (paper code: 3 cm).
+MAX_PROJECTION_M = 0.03
+#: "Strictly inside": every hull facet must pass the origin by at least this margin
+#: (wrench units: newtons, torques divided by the object's radius).
+INTERIOR_MARGIN = 1e-6
+
+
+def _tangents(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    a = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    return t1, np.cross(n, t1)
+
+
+def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
+                     mu: float = FRICTION_MU, edges: int = FRICTION_EDGES) -> np.ndarray:
+    """(K * edges, 6) unit-force wrenches [f, (p - c) x f / radius] of K contacts."""
+    out = []
+    angles = np.linspace(0, 2 * np.pi, edges, endpoint=False)
+    for p, n in zip(points, inward_normals):
+        t1, t2 = _tangents(n)
+        for a in angles:
+            f = n + mu * (np.cos(a) * t1 + np.sin(a) * t2)
+            f /= np.linalg.norm(f)
+            out.append(np.concatenate([f, np.cross(p - centre, f) / radius_m]))
+    return np.asarray(out)
+
+
+def is_force_closure(wrenches: np.ndarray) -> bool:
+    if len(wrenches) < 7:
+        return False
+    try:
+        hull = ConvexHull(wrenches)
+    except (QhullError, ValueError):  # degenerate: the wrenches do not span 6-D
+        return False
+    return bool((hull.equations[:, -1] < -INTERIOR_MARGIN).all())
+
+
+def project_zone_barycentres(contacts: dict[int, np.ndarray], nearest) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:
+    """zone -> barycentre projected on the object, and its inward normal.
+
+    Args:
+        contacts: zone -> (n, 3) predicted points, object frame.
+        nearest: callable (P, 3) -> (surface points, outward normals, distances), object frame.
+    """
+    zones = sorted(contacts)
+    bary = np.stack([contacts[z].mean(0) for z in zones]) if zones else np.zeros((0, 3))
+    if not zones:
+        return {}, {}
+    p, n, d = nearest(bary)
+    keep = d <= MAX_PROJECTION_M
+    return ({z: p[i] for i, z in enumerate(zones) if keep[i]}, {z: -n[i] for i, z in enumerate(zones) if keep[i]})

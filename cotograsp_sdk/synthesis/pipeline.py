@@ -1,0 +1,258 @@
+"""Grasp synthesis end to end (method.md section 6): pose -> network -> label check ->
+force closure -> energy optimisation -> execution aids -> recognised topology.
+
+    synth = GraspSynthesizer(load_hand("allegro"))
+    result = synth.run(load_object("mug.obj"), "M3", num=4, seed=0)
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from cotograsp_sdk import __version__
+from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.network.evaluate import label_consistent, zone_set
+from cotograsp_sdk.network.inference import ContactPredictor
+from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.objects.loading import GraspObject
+from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
+from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
+from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+from cotograsp_sdk.topology.recognition import contact_mask, observed_zones, recognise
+
+#: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
+DEFAULT_RESAMPLE_BUDGET = 20
+#: Poses tried per requested grasp before the run gives up on it.
+DEFAULT_POSE_BUDGET = 10
+#: Object surface points given to the network and to the pose sampler.
+OBJECT_CLOUD_POINTS = 4000
+#: Hull samples for palm-topology approach poses.
+HULL_SAMPLES = 2000
+#: Largest object extent (metres) relative to the hand's workspace diameter before refusing.
+MAX_SIZE_FRACTION_OF_WORKSPACE = 1.5
+#: Smallest object extent a hand can grasp (metres).
+MIN_OBJECT_EXTENT_M = 0.01
+
+
+class NoGraspFound(CotoError):
+    exit_code = 3  # distinct from input errors (1)
+
+
+@dataclass
+class Options:
+    label_check: bool = True
+    force_closure: bool = True
+    resample_budget: int = DEFAULT_RESAMPLE_BUDGET
+    pose_budget: int = DEFAULT_POSE_BUDGET
+    starts: tuple[str, ...] = ("canonical", "open")  # initial joint configurations, best kept
+
+
+@dataclass
+class Stats:
+    timings_s: dict = field(default_factory=lambda: {k: 0.0 for k in
+                            ("pose_sampling", "network", "label_check", "force_closure", "optimisation", "recognition")})
+    label_checks: int = 0
+    label_passed: int = 0
+    fc_checks: int = 0
+    fc_passed: int = 0
+    poses: int = 0
+
+
+class GraspSynthesizer:
+    def __init__(self, hand: Hand, weights=None, options: Options | None = None):
+        self.hand = hand
+        self.predictor = ContactPredictor(hand, weights)
+        self.options = options or Options()
+
+    def _check_size(self, obj: GraspObject) -> None:
+        ps = self.hand.spec.pose_sampling
+        size = float(obj.extents.max())
+        limit = MAX_SIZE_FRACTION_OF_WORKSPACE * 2 * ps.radius_m
+        if size > limit:
+            raise CotoError(f"object {obj.path} is {size:.3f} m across, too large for hand {self.hand.name!r} "
+                            f"(at most {limit:.3f} m); rescale it with --scale or --size")
+        if size < MIN_OBJECT_EXTENT_M:
+            raise CotoError(f"object {obj.path} is {size * 1000:.1f} mm across, too small for hand {self.hand.name!r} "
+                            f"(at least {MIN_OBJECT_EXTENT_M * 1000:.0f} mm); rescale it with --scale or --size")
+
+    def run(self, obj: GraspObject, topology: str, num: int = 1, seed: int = 0, progress=None) -> dict:
+        hand, opt = self.hand, self.options
+        topo = self.predictor.topologies.get(topology)
+        self._check_size(obj)
+        torch.manual_seed(seed)
+        gen = torch.Generator().manual_seed(seed)
+        stats = Stats()
+        t = time.perf_counter()
+        geo = ObjectGeometry(obj)
+        cloud_p, cloud_n = geo.surface_samples(OBJECT_CLOUD_POINTS, seed=seed)
+        hull = geo.hull
+        hp, hf = hull.sample(HULL_SAMPLES, return_index=True)
+        hull_n = hull.face_normals[hf]
+        sampler = PoseSampler(hand, seed)
+        prep_s = time.perf_counter() - t
+        template = set(topo.zones)
+        accepted = []  # (T_palm_object, contacts dict, resamples, checks)
+        attempts_left = num * opt.pose_budget
+        while len(accepted) < num and attempts_left > 0:
+            attempts_left -= 1
+            t = time.perf_counter()
+            T_po = sampler.sample(frozenset(topo.zones), hp, hull_n, cloud_p.numpy())
+            stats.poses += 1
+            R, tr = torch.tensor(T_po[:3, :3], dtype=torch.float32), torch.tensor(T_po[:3, 3], dtype=torch.float32)
+            pts, nrm = cloud_p @ R.T + tr, cloud_n @ R.T
+            stats.timings_s["pose_sampling"] += time.perf_counter() - t
+            t = time.perf_counter()
+            pred = self.predictor.predict(pts, nrm, [topo.id], opt.resample_budget, gen)
+            stats.timings_s["network"] += time.perf_counter() - t
+            for s in range(opt.resample_budget):
+                t = time.perf_counter()
+                zones = zone_set(pred.labels[0, s])
+                ok = label_consistent(zones, template) if opt.label_check else True
+                stats.label_checks += 1
+                stats.label_passed += ok
+                stats.timings_s["label_check"] += time.perf_counter() - t
+                if not ok:
+                    continue
+                contacts = pred.contacts(0, s)
+                t = time.perf_counter()
+                fc = None
+                if opt.force_closure:
+                    fc = self._force_closure(contacts, T_po, geo, obj)
+                    stats.fc_checks += 1
+                    stats.fc_passed += fc
+                stats.timings_s["force_closure"] += time.perf_counter() - t
+                if opt.force_closure and not fc:
+                    continue
+                accepted.append({"T_palm_object": T_po, "contacts": contacts, "resamples": s,
+                                 "label_check": bool(ok), "force_closure": fc, "predicted_zones": sorted(zones)})
+                break
+        if not accepted:
+            raise NoGraspFound(
+                f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {opt.resample_budget} "
+                f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
+                f"{stats.fc_passed}/{stats.fc_checks}. Try another topology, more --num, or --no-label-check/--no-force-closure")
+        grasps = self._optimise(accepted, topo, geo, obj, stats)
+        return {"grasps": grasps, "stats": stats, "preprocess_s": prep_s, "topology": topo.id}
+
+    def _force_closure(self, contacts, T_po, geo: ObjectGeometry, obj: GraspObject) -> bool:
+        T_op = np.linalg.inv(T_po)
+        in_obj = {z: v.numpy() @ T_op[:3, :3].T + T_op[:3, 3] for z, v in contacts.items()}
+
+        def nearest(x):
+            p, n, d = geo.nearest_surface(torch.tensor(x, dtype=torch.float32))
+            return p.numpy(), n.numpy(), d.numpy()
+
+        pts, normals = project_zone_barycentres(in_obj, nearest)
+        if len(pts) < 2:
+            return False
+        P, N = np.stack(list(pts.values())), np.stack(list(normals.values()))
+        return is_force_closure(contact_wrenches(P, N, np.zeros(3), float(obj.extents.max()) / 2))
+
+    def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
+        hand = self.hand
+        t = time.perf_counter()
+        energy = GraspEnergy(hand, geo)
+        S = len(self.options.starts)
+        B = len(accepted)
+        T_op = torch.tensor(np.stack([np.linalg.inv(a["T_palm_object"]) for a in accepted]), dtype=torch.float32)
+        targets = ContactTargets.from_lists([a["contacts"] for a in accepted])
+        active = torch.zeros(B, 23, dtype=torch.bool)
+        active[:, sorted(topo.zones)] = True
+        q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in self.options.starts])
+        rep = lambda x: torch.cat([x] * S)  # noqa: E731 - starts stacked along the batch
+        q, terms, iters = energy.optimise(q0, rep(T_op), ContactTargets(rep(targets.points), rep(targets.zone), rep(targets.mask)), rep(active))
+        total = energy.total(terms).view(S, B)
+        best = total.argmin(0)
+        pick = best * B + torch.arange(B)
+        q_best = q[pick]
+        best_terms = {k: v[pick] for k, v in terms.items()}
+        q_squeeze = self._squeeze(q_best, T_op, geo, active)
+        stats.timings_s["optimisation"] += time.perf_counter() - t
+        t = time.perf_counter()
+        out = []
+        samples = geo.surface_samples(30_000, seed=1)
+        for b, a in enumerate(accepted):
+            rec, pen = self._recognise(q_best[b], a["T_palm_object"], samples, geo)
+            T_file = a["T_palm_object"] @ np.linalg.inv(obj.T_original_centred)
+            approach = np.eye(4)
+            approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
+            out.append({
+                "requested_topology": topo.id,
+                "T_palm_object": T_file.tolist(),
+                "joints": hand.model.joint_dict(q_best[b].numpy()),
+                "squeezed_joints": hand.model.joint_dict(q_squeeze[b].numpy()),
+                "pregrasp_joints": hand.model.joint_dict(hand.model.pose("open").numpy()),
+                # The palm 10 cm back along its normal: objects appear shifted along +palm_direction.
+                "T_palm_object_approach": (approach @ T_file).tolist(),
+                "energy": {k: float(v[b]) for k, v in best_terms.items()},
+                "energy_total": float(energy.total({k: v[b:b + 1] for k, v in best_terms.items()})),
+                "start": self.options.starts[int(best[b])],
+                "optimiser_iterations": iters,
+                "checks": {"label_check": a["label_check"], "force_closure": a["force_closure"]},
+                "predicted_zones": a["predicted_zones"],
+                "resamples": a["resamples"],
+                "recognition": rec.to_dict(),
+                "max_penetration_mm": round(pen * 1000, 3),
+            })
+        stats.timings_s["recognition"] += time.perf_counter() - t
+        return out
+
+    def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo, active) -> torch.Tensor:
+        """Execution aid (seed J): hand points near the object pushed `squeeze.distance_m` towards
+        its centre (the object-frame origin), solved for q by a few gradient steps."""
+        hand = self.hand
+        d = hand.spec.squeeze.distance_m
+        with torch.no_grad():
+            H = hand.handprint.at(hand.model, q)[..., :3]
+            Ho = H @ T_op[:, :3, :3].transpose(1, 2) + T_op[:, None, :3, 3]
+            near = geo.signed_distance(Ho) < 0.005
+            goal_o = Ho - torch.nn.functional.normalize(Ho, dim=-1) * d
+            T_po = torch.linalg.inv(T_op)
+            goal = goal_o @ T_po[:, :3, :3].transpose(1, 2) + T_po[:, None, :3, 3]
+        qs = q.clone().requires_grad_(True)
+        opt = torch.optim.Adam([qs], lr=0.02)
+        for _ in range(30):
+            Hs = hand.handprint.at(hand.model, qs)[..., :3]
+            loss = (((Hs - goal) ** 2).sum(-1) * near).sum()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        return hand.model.clamp(qs.detach())
+
+    def _recognise(self, q, T_po, samples, geo):
+        hand = self.hand
+        with torch.no_grad():
+            H = hand.handprint.at(hand.model, q[None])[0, :, :3]
+        R, t = torch.tensor(T_po[:3, :3], dtype=torch.float32), torch.tensor(T_po[:3, 3], dtype=torch.float32)
+        p, n = samples
+        touching = contact_mask(H, p @ R.T + t, n @ R.T)
+        T_op = torch.tensor(np.linalg.inv(T_po), dtype=torch.float32)
+        sdf = geo.signed_distance(H @ T_op[:3, :3].T + T_op[:3, 3])
+        return recognise(observed_zones(hand.handprint.zone, touching), self.predictor.topologies), float(torch.relu(-sdf).max())
+
+
+def grasp_record_header(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int, topology: str,
+                        result: dict, wall_s: float) -> dict:
+    s = result["stats"]
+    n = max(1, len(result["grasps"]))
+    return {
+        "hand": hand.name,
+        "object": {"path": str(obj.path), "scale": obj.scale},
+        "requested_topology": result["topology"],
+        "requested": num, "found": len(result["grasps"]), "seed": seed,
+        "sdk_version": __version__,
+        "checkpoint": str(synth.predictor.weights_path),
+        "checkpoint_commit": synth.predictor.meta.get("commit"),
+        "options": {"label_check": synth.options.label_check, "force_closure": synth.options.force_closure,
+                    "resample_budget": synth.options.resample_budget, "pose_budget": synth.options.pose_budget},
+        "stats": {"poses": s.poses, "label_checks": s.label_checks, "label_passed": s.label_passed,
+                  "force_closure_checks": s.fc_checks, "force_closure_passed": s.fc_passed},
+        "timings_s": {"object_preprocessing": round(result["preprocess_s"], 4),
+                      **{k: round(v, 4) for k, v in s.timings_s.items()}, "total_wall": round(wall_s, 4),
+                      "per_grasp_excluding_preprocessing": round((sum(s.timings_s.values())) / n, 4)},
+    }

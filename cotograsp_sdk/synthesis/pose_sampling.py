@@ -1,0 +1,128 @@
+"""Topology-conditioned pose sampling (seed section E). Every number comes from the hand's YAML.
+
+Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
+
+- Topologies with a palm zone: a random point on the object's convex hull; the palm's
+  handprint centre is put there, `standoff` out along the hull normal, the palm direction
+  facing the object's volumetric centre, with a random roll about that axis.
+- Palm-free topologies: the object's centre goes to a random voxel of the template's own
+  sub-workspace (its zones' handprint points over random configurations), truncated by the
+  workspace radius around the hand's workspace centre, a half-space in front of the palm,
+  and a minimum height; the object must clear the straight-pose palm by palm_clearance_m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.handprint.workspace import sample_collision_free
+from cotograsp_sdk.ops.sampling import voxel_downsample
+
+#: Configurations whose handprints make up a template's sub-workspace.
+SUB_WORKSPACE_CONFIGS = 400
+#: Voxel of the sub-workspace (seed: ~5 mm).
+SUB_WORKSPACE_VOXEL_M = 0.005
+#: Gap left between the palm and the hull point for palm topologies (metres).
+PALM_STANDOFF_M = 0.005
+#: Rejection-sampling tries per palm-free pose before giving up.
+MAX_PLACEMENT_TRIES = 200
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    q = rng.normal(size=4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class PoseSampler:
+    def __init__(self, hand: Hand, seed: int = 0):
+        self.hand = hand
+        self.rng = np.random.default_rng(seed)
+        self._sub: dict[frozenset, np.ndarray] = {}
+        hp = hand.handprint
+        H = hp.at(hand.model, hand.model.pose("straight")[None])[0].detach()
+        palm = torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
+        self.palm_points = H[palm, :3].numpy()
+        self.palm_centre = self.palm_points.mean(0)  # palm handprint centre, palm frame
+        self.palm_dir = np.asarray(hand.spec.palm_direction, dtype=float)
+        self._gen = torch.Generator().manual_seed(seed)
+
+    def sub_workspace(self, zones: frozenset[int]) -> np.ndarray:
+        if zones not in self._sub:
+            ps = self.hand.spec.pose_sampling
+            q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, self._gen)
+            with torch.no_grad():
+                H = self.hand.handprint.at(self.hand.model, q)[..., :3]
+            mask = torch.isin(self.hand.handprint.zone, torch.tensor(sorted(zones)))
+            pts = voxel_downsample(H[:, mask].reshape(-1, 3), SUB_WORKSPACE_VOXEL_M).numpy()
+            centre = np.asarray(ps.workspace_centre_m)
+            keep = (np.linalg.norm(pts - centre, axis=1) < ps.radius_m) \
+                & ((pts - self.palm_centre) @ self.palm_dir > 0) & (pts[:, 2] >= ps.min_height_m)
+            self._sub[zones] = pts[keep]
+        return self._sub[zones]
+
+    def sample(self, zones: frozenset[int], hull_points: np.ndarray, hull_normals: np.ndarray,
+               surface: np.ndarray) -> np.ndarray:
+        """One T_palm_object. hull_points/normals: samples of the convex hull (object frame);
+        surface: (P, 3) object surface samples for the clearance test."""
+        if zones & PALM_ZONE_IDS:
+            return self._palm_pose(hull_points, hull_normals)
+        return self._free_pose(zones, surface)
+
+    def _palm_pose(self, hull_points: np.ndarray, hull_normals: np.ndarray) -> np.ndarray:
+        i = self.rng.integers(len(hull_points))
+        target = hull_points[i]
+        approach = -target / max(np.linalg.norm(target), 1e-9)  # towards the volumetric centre (origin)
+        # Rotation taking the palm direction to `approach`, then a random roll about it.
+        R_align = _rotation_between(self.palm_dir, approach)
+        roll = _axis_angle(approach, self.rng.uniform(0, 2 * np.pi))
+        R_op = roll @ R_align  # palm frame -> object frame (rotation part)
+        t_op = target + hull_normals[i] * PALM_STANDOFF_M - R_op @ self.palm_centre
+        T_object_palm = np.eye(4)
+        T_object_palm[:3, :3], T_object_palm[:3, 3] = R_op, t_op
+        return np.linalg.inv(T_object_palm)
+
+    def _free_pose(self, zones: frozenset[int], surface: np.ndarray) -> np.ndarray:
+        sub = self.sub_workspace(zones)
+        if len(sub) == 0:
+            raise CotoError(f"{self.hand.name}: the sub-workspace of zones {sorted(zones)} is empty after truncation; "
+                            "check pose_sampling in the hand's YAML")
+        clearance = self.hand.spec.pose_sampling.palm_clearance_m
+        from scipy.spatial import cKDTree
+
+        palm_tree = cKDTree(self.palm_points)
+        for _ in range(MAX_PLACEMENT_TRIES):
+            R = random_rotation(self.rng)
+            t = sub[self.rng.integers(len(sub))]
+            placed = surface @ R.T + t
+            if palm_tree.query(placed)[0].min() >= clearance:
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = R, t
+                return T
+        raise CotoError(f"{self.hand.name}: could not place the object {MAX_PLACEMENT_TRIES} times with "
+                        f"{clearance * 100:.0f} cm palm clearance inside the sub-workspace; the object is too large for "
+                        "this palm-free topology")
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    a = axis / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    u, v = u / np.linalg.norm(u), v / np.linalg.norm(v)
+    c = float(u @ v)
+    axis = np.cross(u, v)
+    if np.linalg.norm(axis) < 1e-9:
+        if c > 0:
+            return np.eye(3)
+        perp = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
+        return _axis_angle(perp, np.pi)
+    return _axis_angle(axis, float(np.arctan2(np.linalg.norm(axis), c)))

@@ -1,0 +1,144 @@
+"""The contact network: one test per module (shapes, masking, gradient flow), the training
+data, checkpoints, and a tiny end-to-end training run whose loss must fall."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from cotograsp_sdk.errors import CheckpointMismatchError
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.handprint.workspace import WorkspaceParams
+from cotograsp_sdk.network.attention import PMA, SAB, sinusoidal_positions
+from cotograsp_sdk.network.checkpoint import load_model, save_model
+from cotograsp_sdk.network.config import PRESETS, preset
+from cotograsp_sdk.network.data import HandDataset, labels_for
+from cotograsp_sdk.network.model import ContactTopologyNet, elbo_loss
+from cotograsp_sdk.network.point_encoder import EdgeConv, PointEncoder, knn_graph
+from cotograsp_sdk.network.projection import WorkspaceProjection
+from cotograsp_sdk.network.train import train
+from cotograsp_sdk.ops.aligned_distance import aligned_distance, aligned_distance_naive
+
+TINY = preset("tiny")
+
+
+@pytest.fixture(scope="module")
+def allegro():
+    return load_hand("allegro")
+
+
+@pytest.fixture(scope="module")
+def tiny_data(allegro):
+    ws = allegro.workspace(WorkspaceParams(num_points=TINY.num_workspace_points, num_configs=400))
+    return HandDataset(allegro, ws.points, TINY, num_train=64, num_val=8, seed=0)
+
+
+def test_aligned_distance_matches_naive_twin():
+    g = torch.Generator().manual_seed(0)
+    src, q = torch.randn(2, 50, 3, generator=g), torch.randn(2, 40, 3, generator=g)
+    n = torch.nn.functional.normalize(torch.randn(2, 50, 3, generator=g), dim=-1)
+    torch.testing.assert_close(aligned_distance(src, n, q), aligned_distance_naive(src, n, q), atol=1e-4, rtol=1e-4)
+    # In front of a surface along its normal: the plain distance; behind it: e^(2*2) times larger.
+    x, nx = torch.zeros(1, 3), torch.tensor([[0.0, 0, 1]])
+    assert aligned_distance(x, nx, torch.tensor([[0.0, 0, 0.01]]))[0, 0] == pytest.approx(0.01, rel=5e-3)  # eps in the cosine
+    assert aligned_distance(x, nx, torch.tensor([[0.0, 0, -0.01]]))[0, 0] == pytest.approx(0.01 * torch.e ** 4, rel=5e-3)
+
+
+def test_edgeconv_equals_explicit_edge_features():
+    """The factorised EdgeConv equals max_j act(W [x_i, x_j - x_i]) computed explicitly."""
+    torch.manual_seed(0)
+    x = torch.randn(2, 30, 6)
+    graph = knn_graph(x[..., :3], 5)
+    layer = EdgeConv(6, 8)
+    W1 = layer.self_part.weight + layer.neighbour_part.weight  # acts on x_i
+    W2 = layer.neighbour_part.weight  # acts on x_j - x_i
+    xj = torch.gather(x, 1, graph.reshape(2, -1, 1).expand(-1, -1, 6)).view(2, 30, 5, 6)
+    xi = x[:, :, None].expand_as(xj)
+    edge = torch.cat([xi, xj - xi], -1) @ torch.cat([W1, W2], 1).T + layer.self_part.bias
+    explicit = layer.norm(torch.nn.functional.leaky_relu(edge, 0.2).amax(2))
+    torch.testing.assert_close(layer(x, graph), explicit, atol=1e-5, rtol=1e-5)
+
+
+def test_point_encoder_shapes_and_gradient():
+    enc = PointEncoder((16, 16), 24, k=8)
+    x = torch.randn(3, 64, 6, requires_grad=True)
+    f = enc(x)
+    assert f.shape == (3, 64, 24)
+    f.sum().backward()
+    assert x.grad is not None and all(p.grad is not None for p in enc.parameters())
+
+
+def test_projection_fades_far_from_input():
+    proj = WorkspaceProjection(k=2, gamma=2.0, length_m=0.01)
+    pts = torch.tensor([[[0.0, 0, 0, 0, 0, 1], [0.001, 0, 0, 0, 0, 1]]])
+    feats = torch.ones(1, 2, 4)
+    ws = torch.tensor([[0.0, 0, 0.002], [0.0, 0, 0.3]])
+    out = proj(pts, feats, ws)
+    assert out.shape == (1, 2, 4)
+    assert out[0, 0, 0] > 0.5 and out[0, 1, 0] < 1e-6  # no weight normalisation: empty space is ~0
+
+
+def test_set_transformer_and_positions():
+    x = torch.randn(2, 17, 16)
+    assert PMA(16, 4)(x).shape == (2, 1, 16) and SAB(16, 4)(x).shape == (2, 17, 16)
+    pe = sinusoidal_positions(10, 16)
+    assert pe.shape == (10, 16) and torch.allclose(pe[0, 1::2], torch.ones(8))
+
+
+def test_full_model_shapes_masking_and_gradients(tiny_data):
+    model = ContactTopologyNet(TINY)
+    points, slots, labels = tiny_data.train_batch(0)
+    logits, mu, logvar = model(points, slots, tiny_data.workspace, labels)
+    assert logits.shape == (TINY.batch_size, TINY.num_workspace_points, 23) and mu.shape == (TINY.batch_size, TINY.latent_dim)
+    loss, info = elbo_loss(logits, labels, mu, logvar, TINY)
+    loss.backward()
+    missing = [n for n, p in model.named_parameters() if p.grad is None]
+    assert not missing, missing
+    # Inference: no labels, z from the prior.
+    assert model(points, slots, tiny_data.workspace).shape == logits.shape
+
+
+def test_training_labels_follow_the_topology(tiny_data, allegro):
+    """Labels only use the topology's zones (masking), and every label is a zone the hand has."""
+    points, slots, labels = tiny_data.train_batch(3)
+    for b in range(len(labels)):
+        allowed = set(torch.nonzero(tiny_data.masks[slots[b]]).flatten().tolist()) | {0}
+        assert set(labels[b].tolist()) <= allowed
+    H = allegro.handprint.at(allegro.model, tiny_data.train_q[:2])
+    none = torch.zeros(2, H.shape[1], dtype=torch.bool)
+    assert labels_for(H, allegro.handprint.zone, none, tiny_data.workspace, 0.015).sum() == 0
+    assert 18 not in tiny_data.masks.nonzero()[:, 1].tolist()  # Allegro has no little finger
+
+
+def test_tiny_training_run_loss_falls_and_resumes(allegro, tmp_path):
+    cfg = preset("tiny", learning_rate=3e-3)
+    first = train(allegro, cfg, tmp_path, steps=40, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False)
+    log = (tmp_path / "train_log.jsonl").read_text().splitlines()
+    assert len(log) == 2 and (tmp_path / "loss_curve.png").is_file() and (tmp_path / "model.safetensors").is_file()
+    import json
+
+    rows = [json.loads(line) for line in log]
+    assert rows[1]["ce"] < rows[0]["ce"] or rows[1]["loss"] < 3.0
+    resumed = train(allegro, cfg, tmp_path, steps=60, eval_every=20, num_train_configs=64, num_val_configs=8, resume=True, progress=False)
+    assert resumed["step"] == 60 and len((tmp_path / "train_log.jsonl").read_text().splitlines()) == 3
+    assert first["step"] == 40
+
+
+def test_checkpoint_round_trip_and_mismatch(allegro, tmp_path):
+    model = ContactTopologyNet(TINY)
+    save_model(tmp_path, model, {"hand": "allegro", "spec_hash": allegro.embodiment.spec_hash, "num_classes": 23})
+    loaded, meta = load_model(tmp_path / "model.safetensors", "allegro", allegro.embodiment.spec_hash, 23)
+    for (k, a), (_, b) in zip(model.state_dict().items(), loaded.state_dict().items()):
+        torch.testing.assert_close(a, b, msg=k)
+    with pytest.raises(CheckpointMismatchError, match="trained for hand 'allegro'"):
+        load_model(tmp_path / "model.safetensors", "shadow", "0123", 23)
+    with pytest.raises(CheckpointMismatchError, match="spec"):
+        load_model(tmp_path / "model.safetensors", "allegro", "changed-spec", 23)
+
+
+def test_paper_preset_is_table_4():
+    p = PRESETS["paper"]
+    assert (p.num_workspace_points, p.graph_k, p.projection_k, p.point_features, p.topology_embedding) == (8192, 16, 5, 1024, 64)
+    assert p.token_dim == 1088 and (p.encoder_blocks, p.encoder_heads) == (4, 8)
+    assert (p.label_embedding, p.global_latent, p.latent_hidden, p.latent_dim, p.num_classes) == ((128, 64), 1024, 512, 64, 23)
+    assert (p.batch_size, p.learning_rate, p.beta_kl) == (32, 1e-5, 0.1)

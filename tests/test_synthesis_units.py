@@ -1,0 +1,102 @@
+"""Grasp-synthesis building blocks on real geometry: force closure, pose sampling, energy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+import trimesh
+
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.objects.loading import load_object
+from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
+from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
+from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+from cotograsp_sdk.topology.templates import HandTopologies
+
+
+def _sphere_contacts(angles_deg, r=0.04):
+    a = np.radians(angles_deg)
+    p = np.stack([r * np.cos(a), r * np.sin(a), np.zeros_like(a)], 1)
+    return p, -p / r  # inward normals
+
+
+def test_force_closure_three_fingers_around_a_sphere():
+    p, n = _sphere_contacts([0, 120, 240])
+    assert is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+
+
+def test_no_force_closure_all_on_one_side_or_two_points():
+    p, n = _sphere_contacts([0, 20, 40])
+    assert not is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+    p, n = _sphere_contacts([0, 180])  # point contacts cannot resist torque about their axis
+    assert not is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+
+
+def test_barycentres_far_from_the_object_are_dropped():
+    def nearest(x):
+        d = np.linalg.norm(x, axis=1)
+        return x / d[:, None] * 0.04, x / d[:, None], np.abs(d - 0.04)
+
+    pts, normals = project_zone_barycentres({10: np.array([[0.05, 0, 0]]), 22: np.array([[0.2, 0, 0]])}, nearest)
+    assert list(pts) == [10] and np.allclose(normals[10], [-1, 0, 0])
+
+
+@pytest.fixture(scope="module")
+def ball(tmp_path_factory):
+    path = tmp_path_factory.mktemp("ball") / "ball.stl"
+    trimesh.creation.icosphere(subdivisions=4, radius=0.03).export(path)
+    obj = load_object(path)
+    return obj, ObjectGeometry(obj, resolution=40, use_cache=False)
+
+
+@pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
+def test_palm_free_pose_respects_the_yaml_constraints(hand_name, ball):
+    hand = load_hand(hand_name)
+    obj, geo = ball
+    ps = hand.spec.pose_sampling
+    sampler = PoseSampler(hand, seed=0)
+    surface = geo.surface_samples(1000)[0].numpy()
+    m3 = HandTopologies(hand.spec.zone_ids()).get("M3")
+    for _ in range(5):
+        T = sampler.sample(frozenset(m3.zones), None, None, surface)
+        centre = T[:3, 3]
+        assert np.linalg.norm(centre - ps.workspace_centre_m) < ps.radius_m and centre[2] >= ps.min_height_m
+        placed = surface @ T[:3, :3].T + T[:3, 3]
+        gap = np.linalg.norm(placed[:, None] - sampler.palm_points[None], axis=-1).min()
+        assert gap >= ps.palm_clearance_m
+
+
+@pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
+def test_palm_pose_faces_the_object(hand_name, ball):
+    hand = load_hand(hand_name)
+    obj, geo = ball
+    sampler = PoseSampler(hand, seed=1)
+    hp, hf = geo.hull.sample(500, return_index=True)
+    T = sampler.sample(frozenset({1, 10, 22}), hp, geo.hull.face_normals[hf], None)
+    centre_in_palm = T[:3, 3]  # where the object's centre is, seen from the palm
+    to_object = centre_in_palm - sampler.palm_centre
+    assert to_object @ np.asarray(hand.spec.palm_direction) / np.linalg.norm(to_object) > 0.99
+    assert 0.025 < np.linalg.norm(to_object) < 0.045  # radius 3 cm + 5 mm standoff
+
+
+def test_energy_optimisation_pulls_fingertips_to_targets(ball):
+    hand = load_hand("allegro")
+    obj, geo = ball
+    energy = GraspEnergy(hand, geo)
+    # Targets: where zones 10 and 22 are at a hand-chosen pinch pose.
+    q_goal = hand.model.pose("canonical").clone()
+    H = hand.handprint.at(hand.model, q_goal[None])[0, :, :3].detach()
+    z = hand.handprint.zone
+    targets = ContactTargets.from_lists([{10: H[z == 10][:5], 22: H[z == 22][:5]}])
+    T_op = torch.eye(4)[None]
+    T_op[0, :3, 3] = torch.tensor([5.0, 0, 0])  # object far away: only E_dist, E_j, E_spen act
+    active = torch.zeros(1, 23, dtype=torch.bool)
+    active[0, [10, 11, 22]] = True
+    q0 = hand.model.pose("open")[None]
+    before = energy.terms(q0, T_op, targets, active, late=True)["dist"]
+    q, terms, iters = energy.optimise(q0, T_op, targets, active, iterations=150)
+    assert terms["dist"][0] < 0.2 * before[0]
+    assert (q >= hand.model.lower - 1e-6).all() and (q <= hand.model.upper + 1e-6).all()
+    assert terms["pen"][0] == 0
