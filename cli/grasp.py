@@ -11,6 +11,7 @@ import torch
 
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.grasp_file import write_grasp_file
+from cotograsp_sdk.io import ensure_writable
 from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.objects.sets import object_set
@@ -31,6 +32,8 @@ def register(sub) -> None:
     p.add_argument("--sim", action="store_true", help="run the physics check (needs the PyBullet check, issue 7)")
     p.add_argument("--no-label-check", action="store_true", help="ablation: skip the label-consistency check")
     p.add_argument("--no-force-closure", action="store_true", help="ablation: skip the force-closure check")
+    p.add_argument("--pose-budget", type=int, default=10, help="poses tried per requested grasp")
+    p.add_argument("--weights", help="network checkpoint (default: the hand's shipped one)")
     p.add_argument("--resample-budget", type=int, default=20, help="network samples per pose (paper: 20)")
     p.set_defaults(func=cmd_grasp)
 
@@ -43,14 +46,18 @@ def cmd_grasp(args) -> int:
     out = Path(args.out)
     if out.exists() and out.is_dir():
         raise CotoError(f"--out {out} is a folder; give a file name like grasps.json")
+    ensure_writable(out)
+    if args.render:
+        ensure_writable(args.render)
     hand = load_hand(args.hand)
     if args.object:
         obj = load_object(args.object, scale=args.scale, target_size_m=args.size)
     else:
         obj = object_set("default")[0].load()
-    synth = GraspSynthesizer(hand, options=Options(label_check=not args.no_label_check,
+    synth = GraspSynthesizer(hand, args.weights, options=Options(label_check=not args.no_label_check,
                                                    force_closure=not args.no_force_closure,
-                                                   resample_budget=args.resample_budget))
+                                                   resample_budget=args.resample_budget,
+                                                   pose_budget=args.pose_budget))
     synth.predictor.topologies.get(args.topology)  # unknown/unsupported topology fails before any work
     t0 = time.perf_counter()
     result = synth.run(obj, args.topology, num=args.num, seed=args.seed)

@@ -64,11 +64,13 @@ class ContactPredictor:
         ids = [self.topologies.get(t).id for t in topologies]
         n = self.cfg.num_input_points
         T, S = len(ids), num_samples
-        pick = torch.randint(len(points), (T * S, n), generator=generator) if len(points) != n else \
-            torch.arange(n).expand(T * S, n)
-        cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick]  # (T*S, n, 6)
-        slots = torch.tensor([topology_index(int(i[1:])) for i in ids]).repeat_interleave(S)
-        tokens = self.model.tokens(cloud, slots, self.workspace)
+        # The tokens depend on the cloud and the topology only: encode once per topology,
+        # then decode S draws of z.
+        pick = torch.randperm(len(points), generator=generator)[:n] if len(points) >= n else \
+            torch.randint(len(points), (n,), generator=generator)
+        cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(T, -1, -1)
+        slots = torch.tensor([topology_index(int(i[1:])) for i in ids])
+        tokens = self.model.tokens(cloud, slots, self.workspace).repeat_interleave(S, dim=0)
         z = torch.randn(T * S, self.cfg.latent_dim, generator=generator)
         logits = self.model.decode(tokens, z)
         # Zones the hand does not have cannot be predicted (the topology's zones are not

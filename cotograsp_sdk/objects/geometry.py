@@ -12,8 +12,11 @@ keyed by the file's content and the parameters.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
+import sys
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -38,6 +41,20 @@ DENSE_SURFACE_SAMPLES = 100_000
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
 CACHE_VERSION = 1
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(devnull)
+        os.close(saved)
 
 
 def file_digest(path: Path) -> str:
@@ -179,7 +196,8 @@ class ObjectGeometry:
         client = p.connect(p.DIRECT)
         try:
             tmp = folder / ".vhacd.partial.obj"
-            p.vhacd(str(src), str(tmp), str(folder / "vhacd.log"), physicsClientId=client)
+            with _quiet_stdout():  # VHACD prints its progress on the process's stdout
+                p.vhacd(str(src), str(tmp), str(folder / "vhacd.log"), physicsClientId=client)
             tmp.replace(out)
         finally:
             p.disconnect(client)

@@ -1,0 +1,42 @@
+"""Physics-check presets (evaluation.md): `cotograsp` (parity with the authors' validator)
+and `strict` (as common peer benchmarks)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cotograsp_sdk.errors import UnknownNameError
+
+#: Six test directions, one after the other (object frame = world frame = palm frame).
+DIRECTIONS = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+
+
+@dataclass(frozen=True)
+class Protocol:
+    name: str
+    force_n: float  # constant external force on the object
+    friction: float  # lateral friction of hand and object
+    hold_s: float  # per direction
+    max_displacement_m: float = 0.02  # success: the object stays within this of its settled position
+    max_rotation_deg: float | None = None  # strict: also report/require < 15 deg
+    max_contact_force_n: float = 500.0  # above: severe interpenetration, failure
+    max_initial_penetration_m: float = 0.01  # grasps penetrating deeper are rejected before simulating
+    object_mass_kg: float = 0.1
+    spinning_friction: float = 0.02
+    time_step_s: float = 1 / 500  # fixed step, 100 solver iterations: stable for light objects and fingertips
+    solver_iterations: int = 100
+    close_s: float = 0.25  # pre-grasp -> grasp, and grasp -> squeeze, each
+    settle_s: float = 0.2
+    wall_limit_s: float = 60.0  # bounded time per grasp
+
+
+PROTOCOLS = {
+    "cotograsp": Protocol("cotograsp", force_n=0.05, friction=3.0, hold_s=1.0),
+    "strict": Protocol("strict", force_n=0.98, friction=0.6, hold_s=2.0, max_rotation_deg=15.0),
+}
+
+
+def protocol(name: str) -> Protocol:
+    if name not in PROTOCOLS:
+        raise UnknownNameError(f"unknown protocol {name!r}; valid: {', '.join(PROTOCOLS)}")
+    return PROTOCOLS[name]

@@ -1,0 +1,89 @@
+"""`coto grasp` end to end on real hands, objects and a real (tiny, briefly trained) network,
+and every bad input of the grasp-synthesis issue. Quality is measured by the benchmark,
+not here."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.handprint.workspace import WorkspaceParams
+from cotograsp_sdk.network.config import preset
+from cotograsp_sdk.network.train import train
+from helpers import run_cli
+
+
+@pytest.fixture(scope="module")
+def tiny_weights(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiny-allegro")
+    hand = load_hand("allegro")
+    cfg = preset("tiny")
+    hand.workspace(WorkspaceParams(num_points=cfg.num_workspace_points))
+    train(hand, cfg, out, steps=20, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False)
+    return out / "model.safetensors"
+
+
+def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
+    out = tmp_path / "g.json"
+    code, stdout, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "F24", "--weights", str(tiny_weights),
+                                "--no-label-check", "--no-force-closure", "--num", "2", "--seed", "3", "--out", str(out),
+                                "--render", str(tmp_path / "g.png"))
+    assert code == 0, err
+    data = json.loads(out.read_text())
+    assert data["format"] == "cotograsp-grasps" and data["hand"] == "allegro" and data["requested_topology"] == "M3"
+    assert data["seed"] == 3 and data["object"]["path"].endswith("mug.obj") and len(data["grasps"]) == 2
+    g = data["grasps"][0]
+    for key in ("T_palm_object", "joints", "squeezed_joints", "pregrasp_joints", "T_palm_object_approach", "energy",
+                "checks", "resamples", "recognition", "max_penetration_mm"):
+        assert key in g, key
+    assert set(g["energy"]) == {"dist", "pen", "spen", "joint", "rep"}
+    assert set(data["timings_s"]) >= {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
+    hand = load_hand("allegro")
+    q = np.array([g["joints"][j] for j in hand.spec.joints])
+    assert (q >= hand.model.lower.numpy() - 1e-6).all() and (q <= hand.model.upper.numpy() + 1e-6).all()
+    # The approach pose is the grasp pose with the palm 10 cm back along its normal.
+    d = np.asarray(g["T_palm_object_approach"])[:3, 3] - np.asarray(g["T_palm_object"])[:3, 3]
+    np.testing.assert_allclose(d, np.asarray(hand.spec.palm_direction) * 0.10, atol=1e-9)
+    assert np.load(out.with_suffix(".npz"))["joints"].shape == (2, 16)
+    assert (tmp_path / "g.png").read_bytes()[:4] == b"\x89PNG"
+    # Reproducible with a seed.
+    code, _, _ = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
+                         "--no-label-check", "--no-force-closure", "--num", "2", "--seed", "3", "--out", str(tmp_path / "h.json"))
+    again = json.loads((tmp_path / "h.json").read_text())
+    assert again["grasps"][0]["joints"] == g["joints"]
+    # The record classifies with `coto classify` (shared format).
+    code, stdout, err = run_cli(capsys, "classify", str(out), "--json")
+    assert code == 0 and json.loads(stdout)[0]["label"] == g["recognition"]["label"]
+
+
+def test_no_grasp_found_has_its_own_exit_code(capsys, tmp_path, tiny_weights):
+    code, _, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
+                           "--resample-budget", "1", "--pose-budget", "1", "--out", str(tmp_path / "g.json"))
+    assert code == 3 and "no M3 grasp of mug.obj found on allegro: 1 poses x 1 network samples" in err
+    assert not (tmp_path / "g.json").exists()
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["--hand", "nohand", "--topology", "M3"], "unknown hand 'nohand'"),
+    (["--hand", "allegro", "--topology", "M6"], "M6 equals M5 on allegro"),
+    (["--hand", "allegro", "--topology", "M42"], "unknown topology 'M42'"),
+    (["--hand", "allegro", "--topology", "M3", "--object", "/nonexistent/cup.obj"], "file not found"),
+    (["--hand", "allegro", "--topology", "M3", "--out", "/proc/forbidden/g.json", "--no-label-check", "--no-force-closure"], "cannot write"),
+])
+def test_bad_grasp_input(capsys, argv, fragment, tiny_weights):
+    code, _, err = run_cli(capsys, "grasp", *argv, "--weights", str(tiny_weights))
+    assert code == 1 and fragment in err, err
+
+
+def test_object_too_large_or_small_for_the_hand(capsys, tmp_path, tiny_weights):
+    big, small = tmp_path / "big.stl", tmp_path / "small.stl"
+    trimesh.creation.box(extents=(0.45, 0.3, 0.3)).export(big)
+    trimesh.creation.box(extents=(0.007, 0.006, 0.006)).export(small)
+    code, _, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--object", str(big), "--weights", str(tiny_weights))
+    assert code == 1 and "too large for hand 'allegro'" in err
+    code, _, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--object", str(small), "--weights", str(tiny_weights))
+    assert code == 1 and "too small for hand 'allegro'" in err

@@ -1,0 +1,79 @@
+"""The PyBullet physics check on real geometry: a hand-posed Allegro tripod holds a ball,
+the same hand with the ball out of reach does not, and the protocol's gates apply."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cotograsp_sdk.hand import load_hand
+from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.objects.loading import load_object
+from cotograsp_sdk.physics.protocol import PROTOCOLS, protocol
+from cotograsp_sdk.physics.simulate import HandSimulator
+from helpers import run_cli
+from posed_grasps import CASES, posed_sphere
+
+
+@pytest.fixture(scope="module")
+def tripod(tmp_path_factory):
+    hand = load_hand("allegro")
+    joints, zones = CASES["allegro"]["M4"]
+    q, sphere = posed_sphere(hand, joints, zones)
+    centre = sphere.bounding_box.centroid.copy()
+    sphere.apply_translation(-centre)
+    path = tmp_path_factory.mktemp("tripod") / "ball.stl"
+    sphere.export(path)
+    obj = load_object(path)
+    T = np.eye(4)
+    T[:3, 3] = centre
+    return hand, q.numpy(), obj, ObjectGeometry(obj, resolution=40), T, path
+
+
+def test_posed_tripod_holds_and_is_deterministic(tripod):
+    hand, q, obj, geo, T, _ = tripod
+    sim = HandSimulator(hand)
+    a = sim.run(q, q, T, geo, protocol("cotograsp"), 0.002)
+    b = sim.run(q, q, T, geo, protocol("cotograsp"), 0.002)
+    assert a.success, a.to_dict()
+    assert max(a.displacement_m.values()) < 0.02 and a.contacts >= 3 and a.max_contact_force_n < 500
+    assert a.displacement_m == b.displacement_m  # DIRECT mode, fixed step: same result twice
+    assert list(a.displacement_m) == ["+x", "-x", "+y", "-y", "+z", "-z"]
+
+
+def test_out_of_reach_object_is_pushed_away(tripod):
+    hand, q, obj, geo, T, _ = tripod
+    far = T.copy()
+    far[:3, 3] += np.asarray(hand.spec.palm_direction) * 0.3
+    r = HandSimulator(hand).run(q, q, far, geo, protocol("cotograsp"), 0.0)
+    # 0.05 N on 100 g for 1 s: 0.5 m/s^2, so 25 cm.
+    assert not r.success and "moved 25" in r.reason and r.contacts == 0
+
+
+def test_deep_initial_penetration_is_rejected(tripod):
+    hand, q, obj, geo, T, _ = tripod
+    r = HandSimulator(hand).run(q, q, T, geo, protocol("strict"), 0.015)
+    assert not r.success and "initial penetration 15.0 mm > 10 mm" in r.reason
+
+
+def test_presets_match_the_protocol_table():
+    c, s = PROTOCOLS["cotograsp"], PROTOCOLS["strict"]
+    assert (c.force_n, c.friction, c.hold_s, c.max_displacement_m) == (0.05, 3.0, 1.0, 0.02)
+    assert (s.force_n, s.friction, s.hold_s, s.max_rotation_deg) == (0.98, 0.6, 2.0, 15.0)
+    assert c.object_mass_kg == 0.1 and c.max_contact_force_n == 500.0
+
+
+def test_simulate_command_adds_outcomes(capsys, tripod, tmp_path):
+    hand, q, obj, geo, T, path = tripod
+    data = {"format": "cotograsp-grasps", "format_version": 1, "hand": "allegro", "object": {"path": str(path), "scale": 1.0},
+            "grasps": [{"requested_topology": "M4", "T_palm_object": T.tolist(), "joints": hand.model.joint_dict(q),
+                        "max_penetration_mm": 2.0}]}
+    f = tmp_path / "g.json"
+    f.write_text(json.dumps(data))
+    code, out, err = run_cli(capsys, "simulate", str(f), "--workers", "1")
+    assert code == 0, err
+    assert "1/1 grasps held under the cotograsp protocol" in out
+    sim = json.loads(f.read_text())["grasps"][0]["simulation"]["cotograsp"]
+    assert sim["success"] and set(sim["displacement_m"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
