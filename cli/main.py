@@ -9,10 +9,10 @@ import warnings
 
 from cotograsp_sdk import __version__
 from cotograsp_sdk.errors import CotoError
-from cotograsp_cli import embodiment, grasp, objects, simulate, topology, train
+from cotograsp_cli import bench, embodiment, grasp, objects, simulate, topology, train
 
 #: Command groups in the order `coto --help` lists them.
-COMMAND_MODULES = [embodiment, topology, objects, train, grasp, simulate]
+COMMAND_MODULES = [embodiment, topology, objects, train, grasp, simulate, bench]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -50,6 +50,7 @@ class Options:
     resample_budget: int = DEFAULT_RESAMPLE_BUDGET
     pose_budget: int = DEFAULT_POSE_BUDGET
     starts: tuple[str, ...] = ("canonical", "open")  # initial joint configurations, best kept
+    use_network: bool = True  # False: ablation baseline, template zones projected onto the object
 
 
 @dataclass
@@ -68,6 +69,20 @@ class GraspSynthesizer:
         self.hand = hand
         self.predictor = ContactPredictor(hand, weights)
         self.options = options or Options()
+        with torch.no_grad():
+            self._canonical_handprint = hand.handprint.at(hand.model, hand.model.pose("canonical")[None])[0, :, :3]
+
+    def _template_contacts(self, zones: set[int], T_po: np.ndarray, geo: ObjectGeometry) -> dict[int, torch.Tensor]:
+        """Ablation without the network: each template zone's handprint points (canonical pose)
+        moved to the nearest object surface point; palm frame."""
+        T_op = torch.tensor(np.linalg.inv(T_po), dtype=torch.float32)
+        T = torch.tensor(T_po, dtype=torch.float32)
+        out = {}
+        for z in sorted(zones):
+            h = self._canonical_handprint[self.hand.handprint.zone == z]
+            p, _, _ = geo.nearest_surface(h @ T_op[:3, :3].T + T_op[:3, 3])
+            out[z] = p @ T[:3, :3].T + T[:3, 3]
+        return out
 
     def _check_size(self, obj: GraspObject) -> None:
         ps = self.hand.spec.pose_sampling
@@ -98,6 +113,7 @@ class GraspSynthesizer:
         template = set(topo.zones)
         accepted = []  # (T_palm_object, contacts dict, resamples, checks)
         attempts_left = num * opt.pose_budget
+        draws = opt.resample_budget if opt.use_network else 1  # contact hypotheses per pose
         while len(accepted) < num and attempts_left > 0:
             attempts_left -= 1
             t = time.perf_counter()
@@ -107,18 +123,23 @@ class GraspSynthesizer:
             pts, nrm = cloud_p @ R.T + tr, cloud_n @ R.T
             stats.timings_s["pose_sampling"] += time.perf_counter() - t
             t = time.perf_counter()
-            pred = self.predictor.predict(pts, nrm, [topo.id], opt.resample_budget, gen)
+            if opt.use_network:
+                pred = self.predictor.predict(pts, nrm, [topo.id], opt.resample_budget, gen)
             stats.timings_s["network"] += time.perf_counter() - t
-            for s in range(opt.resample_budget):
+            for s in range(draws):
                 t = time.perf_counter()
-                zones = zone_set(pred.labels[0, s])
+                if opt.use_network:
+                    zones = zone_set(pred.labels[0, s])
+                    contacts = pred.contacts(0, s)
+                else:
+                    contacts = self._template_contacts(template, T_po, geo)
+                    zones = set(contacts)
                 ok = label_consistent(zones, template) if opt.label_check else True
                 stats.label_checks += 1
                 stats.label_passed += ok
                 stats.timings_s["label_check"] += time.perf_counter() - t
                 if not ok:
                     continue
-                contacts = pred.contacts(0, s)
                 t = time.perf_counter()
                 fc = None
                 if opt.force_closure:
@@ -133,7 +154,7 @@ class GraspSynthesizer:
                 break
         if not accepted:
             raise NoGraspFound(
-                f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {opt.resample_budget} "
+                f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {draws} "
                 f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
                 f"{stats.fc_passed}/{stats.fc_checks}. Try another topology, more --num, or --no-label-check/--no-force-closure")
         grasps = self._optimise(accepted, topo, geo, obj, stats)
