@@ -9,10 +9,10 @@ import warnings
 
 from cotograsp_sdk import __version__
 from cotograsp_sdk.errors import CotoError
-from cotograsp_cli import bench, embodiment, grasp, objects, simulate, topology, train
+from cotograsp_cli import bench, dataset, embodiment, grasp, objects, simulate, topology, train
 
 #: Command groups in the order `coto --help` lists them.
-COMMAND_MODULES = [embodiment, topology, objects, train, grasp, simulate, bench]
+COMMAND_MODULES = [embodiment, topology, objects, train, grasp, simulate, bench, dataset]
 
 
 def build_parser() -> argparse.ArgumentParser:
