@@ -15,17 +15,22 @@ $(STAMP): pyproject.toml embodiments/shadow/pyproject.toml embodiments/allegro/p
 	$(BIN)/pip install -q -c constraints.txt -e '.[dev]' -e embodiments/shadow -e embodiments/allegro
 	touch $(STAMP)
 
-# Until grasp synthesis lands (`coto grasp`), the main job shows the hands, their
-# handprints and workspaces, and a topology template drawn on the hand.
+# The main job: a real M3 (thumb-index pinch) grasp of the bundled mug with the Allegro
+# hand, rendered, then checked in PyBullet.
 demo: setup
 	$(BIN)/coto embodiment list
-	$(BIN)/coto embodiment show allegro
-	$(BIN)/coto topology list --hand allegro
-	$(BIN)/coto topology show M3 --hand allegro --render out/allegro_M3.png
-	$(BIN)/coto embodiment render allegro --out out/allegro_handprint.png
+	$(BIN)/coto grasp --hand allegro --topology M3 --num 2 --seed 0 --out out/allegro_M3.json --render out/allegro_M3.png
+	$(BIN)/coto simulate out/allegro_M3.json --protocol cotograsp
 
 test: setup
 	$(BIN)/python -m pytest -q
+
+# Benchmarks (minutes; results in benchmarks/results/).
+bench: setup
+	$(BIN)/python benchmarks/bench_foundation.py
+	$(BIN)/python benchmarks/bench_objects.py
+	$(BIN)/python benchmarks/bench_network.py
+	$(BIN)/python benchmarks/bench_grasp.py
 
 clean:
 	rm -rf $(VENV)

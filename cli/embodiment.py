@@ -104,8 +104,20 @@ def show_data(name: str, build_workspace: bool = False) -> dict:
             "cache_path": str(ws_path),
             "cached": ws_path.is_file(),
         },
-        "checkpoint": {"path": str(ckpt) if ckpt else None, "present": bool(ckpt and ckpt.is_file())},
+        "checkpoint": _checkpoint_info(ckpt),
     }
+
+
+def _checkpoint_info(ckpt) -> dict:
+    info = {"path": str(ckpt) if ckpt else None, "present": bool(ckpt and ckpt.is_file())}
+    meta_path = ckpt.with_name("model.json") if ckpt else None
+    if meta_path is not None and meta_path.is_file():
+        import json
+
+        meta = json.loads(meta_path.read_text())
+        info.update({"steps": meta.get("steps"), "commit": meta.get("commit"), "spec_hash": meta.get("spec_hash"),
+                     "workspace_points": meta.get("workspace", {}).get("num_points"), "validation": meta.get("validation")})
+    return info
 
 
 def cmd_show(args) -> int:
@@ -126,6 +138,10 @@ def cmd_show(args) -> int:
           f"{'cached' if ws['cached'] else 'not built yet'} at {ws['cache_path']}")
     ck = data["checkpoint"]
     print(f"checkpoint: {ck['path'] or 'none declared'}{'' if ck['present'] or not ck['path'] else ' (missing)'}")
+    if ck.get("validation"):
+        v = ck["validation"]
+        print(f"  trained {ck['steps']} steps at commit {ck['commit']}, {ck['workspace_points']} workspace points; validation: "
+              f"point accuracy {v['point_accuracy']:.3f}, mean IoU {v['mean_iou']:.3f}, label consistency {v['label_consistency']:.3f}")
     return 0
 
 

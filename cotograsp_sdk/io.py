@@ -8,6 +8,9 @@ from typing import Any, Callable
 
 from cotograsp_sdk.errors import CotoError
 
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
 
 def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     """Call `write(tmp_path)` then rename tmp_path onto `path` (same folder, so the rename is atomic)."""
@@ -20,6 +23,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
         raise CotoError(f"cannot write {path}: {err.strerror}; choose a writable output path") from err
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600 files; give the usual permissions
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

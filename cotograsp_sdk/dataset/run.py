@@ -158,7 +158,8 @@ def run_dataset(hand: str, objects: str, topologies: str, per: int, out: Path, s
 
 def _local(todo, out, workers, timeout_s, retries, manifest, finished, hand) -> None:
     pending = list(todo)
-    with ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(hand,)) as pool:
+    pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(hand,))
+    try:
         running = {}
         while pending or running:
             while pending and len(running) < workers * 2:
@@ -174,6 +175,14 @@ def _local(todo, out, workers, timeout_s, retries, manifest, finished, hand) -> 
                     finished(t, None, repr(err))
                     if manifest.data["tasks"][t.key]["status"] == "retrying":
                         pending.append(t)
+    except KeyboardInterrupt:
+        # Stop now: queued tasks are cancelled, running ones killed (their files, if any,
+        # are redone on resume since the manifest has no checksum for them).
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _ray(todo, out, workers, timeout_s, retries, manifest, finished, hand, address) -> None:

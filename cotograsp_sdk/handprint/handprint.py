@@ -61,6 +61,11 @@ class Handprint:
             out[:, start:stop, 3:] = torch.matmul(self.normals[start:stop], R.transpose(1, 2))
         return out
 
+    def subset(self, every: int) -> "Handprint":
+        """Every `every`-th point (a coarser handprint for inner loops; each zone keeps points)."""
+        idx = torch.arange(0, self.num_points, every)
+        return Handprint(self.points[idx], self.normals[idx], self.link_index[idx], self.zone[idx])
+
     def __post_init__(self) -> None:
         order = torch.argsort(self.link_index, stable=True)
         for name in ("points", "normals", "link_index", "zone"):

@@ -22,6 +22,22 @@ from cotograsp_sdk.network.model import ContactTopologyNet
 
 WEIGHTS_NAME = "model.safetensors"
 META_NAME = "model.json"
+#: The canonical workspace the network was trained on, (N_W, 3) float32 palm frame: shipped
+#: with the weights so token i means the same basis point at inference.
+WORKSPACE_NAME = "workspace.npy"
+
+
+def save_workspace(folder: Path, points: torch.Tensor) -> None:
+    import numpy as np
+
+    atomic_write(folder / WORKSPACE_NAME, lambda tmp: np.save(open(tmp, "wb"), points.numpy().astype("float32")))
+
+
+def load_workspace(weights: Path) -> torch.Tensor | None:
+    import numpy as np
+
+    path = weights.with_name(WORKSPACE_NAME)
+    return torch.from_numpy(np.load(path)) if path.is_file() else None
 
 
 def save_model(folder: Path, model: ContactTopologyNet, meta: dict) -> Path:

@@ -17,7 +17,7 @@ from torch import Tensor
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
-from cotograsp_sdk.network.checkpoint import load_model
+from cotograsp_sdk.network.checkpoint import load_model, load_workspace
 from cotograsp_sdk.network.data import topology_index
 from cotograsp_sdk.topology.templates import HandTopologies
 
@@ -46,7 +46,11 @@ class ContactPredictor:
         self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES)
         self.cfg = self.model.cfg
         w = self.meta["workspace"]
-        self.workspace = hand.workspace(WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
+        shipped = load_workspace(path)
+        self.workspace = shipped if shipped is not None else hand.workspace(
+            WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
+        if self.workspace.shape != (w["num_points"], 3):
+            raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({w['num_points']}, 3)")
         self.topologies = HandTopologies(hand.spec.zone_ids(), hand.name)
         self.weights_path = path
         self.hand_classes = torch.zeros(NUM_CLASSES, dtype=torch.bool)

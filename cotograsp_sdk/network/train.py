@@ -22,7 +22,7 @@ from cotograsp_sdk import __version__
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.io import atomic_write_text
-from cotograsp_sdk.network.checkpoint import save_model, save_training_state, load_training_state
+from cotograsp_sdk.network.checkpoint import load_training_state, save_model, save_training_state, save_workspace
 from cotograsp_sdk.network.config import NetworkConfig
 from cotograsp_sdk.network.data import HandDataset
 from cotograsp_sdk.network.evaluate import evaluate
@@ -75,6 +75,7 @@ def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int
             "workspace": {"num_points": ws.params.num_points, "num_configs": ws.params.num_configs, "seed": ws.params.seed},
             "sdk_version": __version__, "commit": _commit(), "seed": seed, "num_train_configs": num_train_configs,
             "num_val_configs": num_val_configs}
+    save_workspace(out, ws.points)
     t0 = time.time()
     bar = tqdm(range(start, steps), initial=start, total=steps, disable=not progress, desc=f"train {hand.name}")
     running = None

@@ -24,6 +24,9 @@ OPT_ITERATIONS = 75
 LATE_TERMS_AFTER = 1 / 3
 #: Stop early when the total energy improved less than this (relative) over 10 iterations.
 CONVERGENCE_RTOL = 1e-3
+#: The optimiser uses every k-th handprint point (2048 -> 512: ~8 mm spacing, every zone
+#: keeps points); measured 4x faster per iteration than the full handprint.
+HANDPRINT_STRIDE = 4
 
 
 @dataclass
@@ -52,6 +55,7 @@ class ContactTargets:
 class GraspEnergy:
     def __init__(self, hand: Hand, geometry: ObjectGeometry):
         self.hand, self.geo = hand, geometry
+        self.handprint = hand.handprint.subset(HANDPRINT_STRIDE)
         w = hand.spec.energy_weights
         self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep}
         self.tau = hand.spec.self_collision.spen_margin_m
@@ -65,8 +69,8 @@ class GraspEnergy:
         """q (B, D); T_object_palm (B, 4, 4); active_zones (B, 23) bool. Returns (B,) per term."""
         hand = self.hand
         T = hand.model.link_transforms(q)
-        H = hand.handprint.from_transforms(T)[..., :3]  # (B, N, 3) palm frame
-        zone = hand.handprint.zone
+        H = self.handprint.from_transforms(T)[..., :3]  # (B, N, 3) palm frame
+        zone = self.handprint.zone
         # E_dist: each predicted point to the nearest handprint point of its own zone, squared.
         d2 = torch.cdist(targets.points, H).pow(2)  # (B, M, N)
         same = targets.zone[..., None] == zone[None, None]

@@ -23,7 +23,7 @@ from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.topology.recognition import contact_mask, observed_zones, recognise
+from cotograsp_sdk.topology.recognition import CONTACT_DISTANCE_M, observed_zones, recognise
 
 #: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
 DEFAULT_RESAMPLE_BUDGET = 20
@@ -69,6 +69,7 @@ class GraspSynthesizer:
         self.hand = hand
         self.predictor = ContactPredictor(hand, weights)
         self.options = options or Options()
+        self._sampler: PoseSampler | None = None
         with torch.no_grad():
             self._canonical_handprint = hand.handprint.at(hand.model, hand.model.pose("canonical")[None])[0, :, :3]
 
@@ -108,7 +109,10 @@ class GraspSynthesizer:
         hull = geo.hull
         hp, hf = hull.sample(HULL_SAMPLES, return_index=True)
         hull_n = hull.face_normals[hf]
-        sampler = PoseSampler(hand, seed)
+        if self._sampler is None:  # its per-topology sub-workspaces are reused across runs
+            self._sampler = PoseSampler(hand, seed)
+        sampler = self._sampler
+        sampler.reseed(seed)
         prep_s = time.perf_counter() - t
         template = set(topo.zones)
         accepted = []  # (T_palm_object, contacts dict, resamples, checks)
@@ -196,9 +200,8 @@ class GraspSynthesizer:
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = []
-        samples = geo.surface_samples(30_000, seed=1)
         for b, a in enumerate(accepted):
-            rec, pen = self._recognise(q_best[b], a["T_palm_object"], samples, geo)
+            rec, pen = self._recognise(q_best[b], a["T_palm_object"], geo)
             T_file = a["T_palm_object"] @ np.linalg.inv(obj.T_original_centred)
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
@@ -228,8 +231,9 @@ class GraspSynthesizer:
         its centre (the object-frame origin), solved for q by a few gradient steps."""
         hand = self.hand
         d = hand.spec.squeeze.distance_m
+        hp = hand.handprint.subset(4)
         with torch.no_grad():
-            H = hand.handprint.at(hand.model, q)[..., :3]
+            H = hp.at(hand.model, q)[..., :3]
             Ho = H @ T_op[:, :3, :3].transpose(1, 2) + T_op[:, None, :3, 3]
             near = geo.signed_distance(Ho) < 0.005
             goal_o = Ho - torch.nn.functional.normalize(Ho, dim=-1) * d
@@ -238,23 +242,26 @@ class GraspSynthesizer:
         qs = q.clone().requires_grad_(True)
         opt = torch.optim.Adam([qs], lr=0.02)
         for _ in range(30):
-            Hs = hand.handprint.at(hand.model, qs)[..., :3]
+            Hs = hp.at(hand.model, qs)[..., :3]
             loss = (((Hs - goal) ** 2).sum(-1) * near).sum()
             opt.zero_grad()
             loss.backward()
             opt.step()
         return hand.model.clamp(qs.detach())
 
-    def _recognise(self, q, T_po, samples, geo):
+    def _recognise(self, q, T_po, geo):
+        """Recognised topology and deepest penetration of a final grasp. Contact: a handprint point
+        within CONTACT_DISTANCE_M of the dense object surface (KD-tree on the object's samples)."""
         hand = self.hand
         with torch.no_grad():
             H = hand.handprint.at(hand.model, q[None])[0, :, :3]
-        R, t = torch.tensor(T_po[:3, :3], dtype=torch.float32), torch.tensor(T_po[:3, 3], dtype=torch.float32)
-        p, n = samples
-        touching = contact_mask(H, p @ R.T + t, n @ R.T)
         T_op = torch.tensor(np.linalg.inv(T_po), dtype=torch.float32)
-        sdf = geo.signed_distance(H @ T_op[:3, :3].T + T_op[:3, 3])
-        return recognise(observed_zones(hand.handprint.zone, touching), self.predictor.topologies), float(torch.relu(-sdf).max())
+        Ho = H @ T_op[:3, :3].T + T_op[:3, 3]
+        _, _, dist = geo.nearest_surface(Ho)
+        sdf = geo.signed_distance(Ho)
+        touching = (dist < CONTACT_DISTANCE_M) | (sdf < 0)
+        rec = recognise(observed_zones(hand.handprint.zone, touching), self.predictor.topologies)
+        return rec, float(torch.relu(-sdf).max())
 
 
 def grasp_record_header(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int, topology: str,

@@ -53,6 +53,9 @@ class PoseSampler:
         self.palm_dir = np.asarray(hand.spec.palm_direction, dtype=float)
         self._gen = torch.Generator().manual_seed(seed)
 
+    def reseed(self, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+
     def sub_workspace(self, zones: frozenset[int]) -> np.ndarray:
         if zones not in self._sub:
             ps = self.hand.spec.pose_sampling

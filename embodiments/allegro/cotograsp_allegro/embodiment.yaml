@@ -157,3 +157,4 @@ pose_sampling:                  # authors' official values for Allegro
   min_height_m: -0.01
   palm_clearance_m: 0.01
 squeeze: {distance_m: 0.01, approach_distance_m: 0.10}
+checkpoint: checkpoint/model.safetensors   # CPU preset, trained with `coto train` (checkpoint/README.md)

@@ -174,3 +174,4 @@ pose_sampling:                  # authors' official values for Shadow
   min_height_m: 0.07
   palm_clearance_m: 0.01
 squeeze: {distance_m: 0.01, approach_distance_m: 0.10}
+checkpoint: checkpoint/model.safetensors   # CPU preset, trained with `coto train` (checkpoint/README.md)

@@ -1,0 +1,45 @@
+"""`coto bench` end to end on a tiny workload: cells, resume, metrics, report, compare, ablations."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import trimesh
+
+from helpers import run_cli
+
+
+@pytest.fixture(scope="module")
+def objs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("bench-objs")
+    trimesh.creation.icosphere(subdivisions=3, radius=0.03).export(d / "ball.stl")
+    (d / "broken.obj").write_text("# no faces\n")
+    return d
+
+
+def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
+    out = tmp_path / "run"
+    args = ["bench", "--hand", "allegro", "--objects", str(objs), "--topologies", "M3,M21", "--per", "1",
+            "--protocol", "cotograsp", "--out", str(out), "--workers", "1"]
+    code, stdout, err = run_cli(capsys, *args)
+    assert code == 0, err
+    res = json.loads((out / "results.json").read_text())
+    assert res["schema"] == "cotograsp-bench-results/1" and res["cells"] == 4 and res["per"] == 1
+    s = res["summary"]["allegro"]
+    assert s["objects_failed"] == ["broken"]  # recorded and skipped
+    for key in ("SR_per_topology_avg", "TC", "H_SR", "H_TC", "coverage_after_filter", "SR_per_group", "SR_per_object"):
+        assert key in s["cotograsp"], key
+    assert 0.0 <= s["cotograsp"]["SR_all_attempts"] <= 1.0
+    assert set(s["stage_seconds_per_grasp"]) == {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
+    report = (out / "report.md").read_text()
+    assert "| allegro | cotograsp |" in report and (out / "allegro_sr_tc.png").is_file()
+    code, _, err = run_cli(capsys, *args)
+    assert code == 1 and "add --resume" in err
+    code, stdout, _ = run_cli(capsys, *args, "--resume")
+    assert code == 0 and json.loads((out / "results.json").read_text())["cells_run_now"] == 0
+    out2 = tmp_path / "no-network"
+    code, _, err = run_cli(capsys, *[a if a != str(out) else str(out2) for a in args], "--ablation", "no-network")
+    assert code == 0, err
+    code, stdout, _ = run_cli(capsys, "bench", "--compare", str(out), str(out2))
+    assert code == 0 and "allegro/cotograsp/SR_per_topolo" in stdout
