@@ -42,4 +42,4 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     code, _, err = run_cli(capsys, *[a if a != str(out) else str(out2) for a in args], "--ablation", "no-network")
     assert code == 0, err
     code, stdout, _ = run_cli(capsys, "bench", "--compare", str(out), str(out2))
-    assert code == 0 and "allegro/cotograsp/SR_per_topolo" in stdout
+    assert code == 0 and "allegro/cotograsp/SR_per_topology_avg" in stdout

@@ -198,15 +198,16 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
 
 
 def compare(a: dict, b: dict) -> str:
-    rows = ["metric                      " + f"{'A':>12} {'B':>12}"]
+    width = 46
+    rows = ["metric".ljust(width) + f"{'A':>12} {'B':>12}"]
     for hand in sorted(set(a["summary"]) | set(b["summary"])):
         ra, rb = a["summary"].get(hand, {}), b["summary"].get(hand, {})
         for proto in sorted(set(a["protocols"]) & set(b["protocols"])):
             for key in ("SR_per_topology_avg", "SR_all_attempts", "TC", "H_SR", "H_TC", "coverage_after_filter"):
                 va, vb = ra.get(proto, {}).get(key), rb.get(proto, {}).get(key)
-                rows.append(f"{hand}/{proto}/{key:24s}"[:28].ljust(28) + f"{_fmt(va):>12} {_fmt(vb):>12}")
+                rows.append(f"{hand}/{proto}/{key}".ljust(width) + f"{_fmt(va):>12} {_fmt(vb):>12}")
         for key in ("label_check_pass_rate", "force_closure_pass_rate", "seconds_per_grasp", "grasps_found"):
-            rows.append(f"{hand}/{key}"[:28].ljust(28) + f"{_fmt(ra.get(key)):>12} {_fmt(rb.get(key)):>12}")
+            rows.append(f"{hand}/{key}".ljust(width) + f"{_fmt(ra.get(key)):>12} {_fmt(rb.get(key)):>12}")
     return "\n".join(rows)
 
 

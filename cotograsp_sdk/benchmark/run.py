@@ -23,6 +23,7 @@ from cotograsp_sdk.io import atomic_write_json
 from cotograsp_sdk.objects.sets import resolve_objects
 from cotograsp_sdk.plugins.registry import get_registry
 from cotograsp_sdk.topology.templates import HandTopologies
+from cotograsp_sdk.parallel import SPAWN
 
 ABLATIONS = ("none", "no-label-check", "no-force-closure", "no-network")
 GALLERY_PER_OUTCOME = 3
@@ -68,7 +69,7 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
             _run_in_worker(c, str(out))
             bar.update()
     else:
-        with ProcessPoolExecutor(workers) as pool:
+        with ProcessPoolExecutor(workers, mp_context=SPAWN) as pool:
             for f in as_completed([pool.submit(_run_in_worker, c, str(out)) for c in todo]):
                 f.result()
                 bar.update()

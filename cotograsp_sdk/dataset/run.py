@@ -28,6 +28,7 @@ from cotograsp_sdk.io import atomic_write_json
 from cotograsp_sdk.objects.sets import resolve_objects
 from cotograsp_sdk.plugins.registry import get_registry
 from cotograsp_sdk.topology.templates import HandTopologies
+from cotograsp_sdk.parallel import SPAWN
 
 MANIFEST = "manifest.json"
 DEFAULT_RETRIES = 2
@@ -158,7 +159,7 @@ def run_dataset(hand: str, objects: str, topologies: str, per: int, out: Path, s
 
 def _local(todo, out, workers, timeout_s, retries, manifest, finished, hand) -> None:
     pending = list(todo)
-    pool = ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(hand,))
+    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_worker, initargs=(hand,))
     try:
         running = {}
         while pending or running:

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from cotograsp_sdk.physics.protocol import protocol
+from cotograsp_sdk.parallel import SPAWN
 
 _WORKER: dict = {}
 
@@ -45,5 +46,5 @@ def simulate_grasps(data: dict, base: Path, proto_name: str, workers: int | None
     if workers == 1:
         _init(*init)
         return [_simulate_one(j) for j in jobs]
-    with ProcessPoolExecutor(workers, initializer=_init, initargs=init) as pool:
+    with ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init, initargs=init) as pool:
         return list(pool.map(_simulate_one, jobs))

@@ -101,7 +101,7 @@ class GraspEnergy:
         """Adam on q from q0 (B, D). Returns q, final terms (B,), iterations run."""
         q = q0.clone().requires_grad_(True)
         opt = torch.optim.Adam([q], lr=OPT_LEARNING_RATE)
-        history = []
+        history = []  # total energy since the late terms switched on (the sum jumps there)
         it = 0
         for it in range(iterations):
             late = it >= iterations * LATE_TERMS_AFTER
@@ -109,8 +109,9 @@ class GraspEnergy:
             opt.zero_grad()
             e.sum().backward()
             opt.step()
-            history.append(float(e.detach().sum()))
-            if late and len(history) > 10 and history[-11] - history[-1] < CONVERGENCE_RTOL * abs(history[-11]):
+            if late:
+                history.append(float(e.detach().sum()))
+            if len(history) > 10 and history[-11] - history[-1] < CONVERGENCE_RTOL * abs(history[-11]):
                 break
         with torch.no_grad():
             q = self.hand.model.clamp(q)  # E_j keeps q near the limits; the output is inside them

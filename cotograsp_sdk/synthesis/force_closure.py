@@ -43,6 +43,19 @@ def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.
     return np.asarray(out)
 
 
+#: Point contacts closer than this count as one (metres): two coincident contacts cannot
+#: add the torque a third, separate contact gives.
+DISTINCT_CONTACT_M = 0.005
+
+
+def distinct_contacts(points: np.ndarray) -> int:
+    kept: list[np.ndarray] = []
+    for p in points:
+        if all(np.linalg.norm(p - k) >= DISTINCT_CONTACT_M for k in kept):
+            kept.append(p)
+    return len(kept)
+
+
 def is_force_closure(wrenches: np.ndarray) -> bool:
     if len(wrenches) < 7:
         return False

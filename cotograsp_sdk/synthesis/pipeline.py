@@ -21,7 +21,8 @@ from cotograsp_sdk.network.inference import ContactPredictor
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
-from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
+from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_contacts, is_force_closure,
+                                                   project_zone_barycentres)
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
 from cotograsp_sdk.topology.recognition import CONTACT_DISTANCE_M, observed_zones, recognise
 
@@ -173,9 +174,10 @@ class GraspSynthesizer:
             return p.numpy(), n.numpy(), d.numpy()
 
         pts, normals = project_zone_barycentres(in_obj, nearest)
-        if len(pts) < 2:
+        P = np.stack(list(pts.values())) if pts else np.zeros((0, 3))
+        if distinct_contacts(P) < 3:  # point contacts with friction need 3 non-coincident ones in 3-D
             return False
-        P, N = np.stack(list(pts.values())), np.stack(list(normals.values()))
+        N = np.stack(list(normals.values()))
         return is_force_closure(contact_wrenches(P, N, np.zeros(3), float(obj.extents.max()) / 2))
 
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
