@@ -90,9 +90,10 @@ def show_data(name: str, build_workspace: bool = False) -> dict:
         "urdf": str(emb.urdf_path),
         "palm_link": emb.spec.palm_link,
         "palm_direction": emb.spec.palm_direction,
-        "joints": [
-            {"name": j, "lower_rad": float(lo), "upper_rad": float(hi)}
-            for j, lo, hi in zip(emb.spec.joints, hand.model.lower.tolist(), hand.model.upper.tolist())
+        "joints": [  # the URDF's own values (not their float32 copies)
+            {"name": j, "lower_rad": float(hand.model.urdf.joint_map[j].limit.lower),
+             "upper_rad": float(hand.model.urdf.joint_map[j].limit.upper)}
+            for j in emb.spec.joints
         ],
         "zones": [
             {"id": z, "name": zone_name(z), "handprint_points": int((hp.zone == z).sum())} for z in hp.zone_ids()

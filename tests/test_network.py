@@ -118,7 +118,7 @@ def test_tiny_training_run_loss_falls_and_resumes(allegro, tmp_path):
     import json
 
     rows = [json.loads(line) for line in log]
-    assert rows[1]["ce"] < rows[0]["ce"] or rows[1]["loss"] < 3.0
+    assert rows[1]["ce"] < rows[0]["ce"]  # the loss falls
     resumed = train(allegro, cfg, tmp_path, steps=60, eval_every=20, num_train_configs=64, num_val_configs=8, resume=True, progress=False)
     assert resumed["step"] == 60 and len((tmp_path / "train_log.jsonl").read_text().splitlines()) == 3
     assert first["step"] == 40

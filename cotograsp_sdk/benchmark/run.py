@@ -48,6 +48,12 @@ def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per
     return cells
 
 
+def _limit_threads(threads: int) -> None:
+    import torch
+
+    torch.set_num_threads(threads)  # one core's share per worker: no oversubscription
+
+
 def _run_in_worker(spec: CellSpec, out: str) -> dict:
     rec = run_cell(spec, Path(out))
     return {"status": rec["status"], "found": len(rec["grasps"]), "wall_s": rec.get("wall_s", 0.0)}
@@ -69,7 +75,8 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
             _run_in_worker(c, str(out))
             bar.update()
     else:
-        with ProcessPoolExecutor(workers, mp_context=SPAWN) as pool:
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        with ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_limit_threads, initargs=(threads,)) as pool:
             for f in as_completed([pool.submit(_run_in_worker, c, str(out)) for c in todo]):
                 f.result()
                 bar.update()

@@ -83,9 +83,12 @@ class Manifest:
 _RUNNER: TaskRunner | None = None
 
 
-def _init_worker(hand: str) -> None:
+def _init_worker(hand: str, threads: int) -> None:
     global _RUNNER
+    import torch
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is handled by the parent
+    torch.set_num_threads(threads)  # one core's share per worker: no oversubscription (Ray does the same)
     _RUNNER = TaskRunner(hand)
 
 
@@ -159,7 +162,8 @@ def run_dataset(hand: str, objects: str, topologies: str, per: int, out: Path, s
 
 def _local(todo, out, workers, timeout_s, retries, manifest, finished, hand) -> None:
     pending = list(todo)
-    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_worker, initargs=(hand,))
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_worker, initargs=(hand, threads))
     try:
         running = {}
         while pending or running:

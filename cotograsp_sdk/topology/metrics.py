@@ -29,7 +29,7 @@ def normalised_entropy(values: dict[str, float], num_topologies: int) -> float:
     if total <= 0 or num_topologies < 2:
         return 0.0
     h = -sum((v / total) * math.log(v / total) for v in values.values() if v > 0)
-    return h / math.log(num_topologies)
+    return max(0.0, h / math.log(num_topologies))  # (never -0.0)
 
 
 def confusion(attempts: list[tuple[str, Recognition]]) -> dict[str, dict[str, float]]:
