@@ -10,8 +10,6 @@ import traceback
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
-
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.io import atomic_write_json
 
@@ -61,6 +59,7 @@ def run_cell(spec: CellSpec, out: Path) -> dict:
     from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.loading import load_object
     from cotograsp_sdk.physics.protocol import protocol
+    from cotograsp_sdk.physics.simulate import simulate_record
 
     record = {"spec": asdict(spec), "status": "done", "grasps": [], "error": None}
     t0 = time.perf_counter()
@@ -85,11 +84,7 @@ def run_cell(spec: CellSpec, out: Path) -> dict:
             record["synthesis"] = {"found": 0, "error": str(err)}
         sim = _simulator(synth.hand)
         for g in grasps:
-            q = np.array([g["joints"][j] for j in synth.hand.spec.joints])
-            qs = np.array([g["squeezed_joints"][j] for j in synth.hand.spec.joints])
-            T = np.asarray(g["T_palm_object"]) @ obj.T_original_centred
-            g["simulation"] = {p: sim.run(q, qs, T, geo, protocol(p), g["max_penetration_mm"] / 1000).to_dict()
-                               for p in spec.protocols}
+            g["simulation"] = {p: simulate_record(sim, obj, geo, g, protocol(p)) for p in spec.protocols}
             record["grasps"].append(g)
     except Exception as err:  # noqa: BLE001 - one broken cell must not stop the benchmark
         record.update(status="failed", error=f"{err!r}\n{traceback.format_exc(limit=3)}")

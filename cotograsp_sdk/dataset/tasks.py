@@ -11,8 +11,6 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
-
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.io import atomic_write_json
 
@@ -59,6 +57,7 @@ class TaskRunner:
         from cotograsp_sdk.objects.geometry import ObjectGeometry
         from cotograsp_sdk.objects.loading import load_object
         from cotograsp_sdk.physics.protocol import protocol
+        from cotograsp_sdk.physics.simulate import simulate_record
 
         t0 = time.perf_counter()
         if timeout_s:
@@ -74,10 +73,7 @@ class TaskRunner:
                 grasps, note = [], str(err)
             for g in grasps:
                 if task.sim:
-                    q = np.array([g["joints"][j] for j in self.hand.spec.joints])
-                    qs = np.array([g["squeezed_joints"][j] for j in self.hand.spec.joints])
-                    T = np.asarray(g["T_palm_object"]) @ obj.T_original_centred
-                    g["simulation"] = {task.sim: self.sim.run(q, qs, T, geo, protocol(task.sim), g["max_penetration_mm"] / 1000).to_dict()}
+                    g["simulation"] = {task.sim: simulate_record(self.sim, obj, geo, g, protocol(task.sim))}
         finally:
             if timeout_s:
                 signal.alarm(0)

@@ -6,8 +6,6 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
-
 from cotograsp_sdk.physics.protocol import protocol
 from cotograsp_sdk.parallel import SPAWN
 
@@ -26,13 +24,10 @@ def _init(hand_name: str, obj_path: str, scale: float | None) -> None:
 
 
 def _simulate_one(args) -> dict:
+    from cotograsp_sdk.physics.simulate import simulate_record
+
     grasp, proto_name = args
-    hand, obj, geo, sim = _WORKER["hand"], _WORKER["obj"], _WORKER["geo"], _WORKER["sim"]
-    q = np.array([grasp["joints"][j] for j in hand.spec.joints])
-    qs = np.array([grasp.get("squeezed_joints", grasp["joints"])[j] for j in hand.spec.joints])
-    T = np.asarray(grasp["T_palm_object"]) @ obj.T_original_centred  # centred frame -> palm
-    pen = grasp.get("max_penetration_mm", 0.0) / 1000.0
-    return sim.run(q, qs, T, geo, protocol(proto_name), pen).to_dict()
+    return simulate_record(_WORKER["sim"], _WORKER["obj"], _WORKER["geo"], grasp, protocol(proto_name))
 
 
 def simulate_grasps(data: dict, base: Path, proto_name: str, workers: int | None = None) -> list[dict]:

@@ -172,3 +172,15 @@ def _quat(R: np.ndarray) -> list[float]:
 def _angle_deg(q0, q1) -> float:
     dot = abs(sum(a * b for a, b in zip(q0, q1)))
     return math.degrees(2 * math.acos(min(1.0, dot)))
+
+
+def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: dict, proto: Protocol) -> dict:
+    """Simulate one grasp record (docs/grasp_file.md) of `obj`; returns SimResult.to_dict().
+
+    Uses the record's joints, squeezed joints (the joints when absent), T_palm_object in the
+    object's file frame and max_penetration_mm (for the initial-penetration gate)."""
+    joints = sim.hand.spec.joints
+    q = np.array([grasp["joints"][j] for j in joints])
+    qs = np.array([grasp.get("squeezed_joints", grasp["joints"])[j] for j in joints])
+    T = np.asarray(grasp["T_palm_object"]) @ obj.T_original_centred  # centred frame -> palm
+    return sim.run(q, qs, T, geometry, proto, grasp.get("max_penetration_mm", 0.0) / 1000.0).to_dict()
