@@ -12,7 +12,7 @@ from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.plugins.registry import get_registry
 from cotograsp_sdk.taxonomy import zone_name
 from cotograsp_sdk.topology.classify import CONTACT_SURFACE_SAMPLES, classify_grasp
-from cotograsp_sdk.topology.templates import HandTopologies, default_templates
+from cotograsp_sdk.topology.templates import HandTopologies
 from cotograsp_cli.common import print_json, table
 
 

@@ -69,7 +69,9 @@ def _line_for(lines: dict[KeyPath, int], loc: KeyPath) -> int | None:
 
 
 def parse_model(path: Path, model: type[pydantic.BaseModel], schema_version: int):
-    """Validate the YAML at `path` against a pydantic `model` with a `schema_version` field."""
+    """Validate the YAML at `path` against a pydantic `model` with a `schema_version` field.
+
+    Returns (validated model, line of every key path)."""
     data, lines = load_yaml_with_lines(path)
     if not isinstance(data, dict):
         raise SpecError(str(path), [(1, "", "expected a mapping of keys at the top level")])
@@ -80,7 +82,7 @@ def parse_model(path: Path, model: type[pydantic.BaseModel], schema_version: int
             [(lines.get(("schema_version",), 1), "schema_version", f"got {version!r}; this SDK reads schema_version: {schema_version}")],
         )
     try:
-        return model.model_validate(data)
+        return model.model_validate(data), lines
     except pydantic.ValidationError as err:
         problems = []
         for e in err.errors():
@@ -97,8 +99,8 @@ def parse_model(path: Path, model: type[pydantic.BaseModel], schema_version: int
         raise SpecError(str(path), problems) from None
 
 
-def parse_spec(path: Path) -> EmbodimentSpec:
-    """Validate an embodiment YAML against the schema (no URDF checks yet)."""
+def parse_spec(path: Path) -> tuple[EmbodimentSpec, dict[KeyPath, int]]:
+    """Validate an embodiment YAML against the schema (no URDF checks yet); also its key lines."""
     return parse_model(path, EmbodimentSpec, SCHEMA_VERSION)
 
 
@@ -171,8 +173,7 @@ class Embodiment:
 def load_embodiment(path: str | Path, source: str = "file") -> Embodiment:
     """Parse and schema-check one YAML; also check that its URDF path is inside its folder and exists."""
     path = Path(path).resolve()
-    spec = parse_spec(path)
-    _, lines = load_yaml_with_lines(path)
+    spec, lines = parse_spec(path)
     emb = Embodiment(spec=spec, spec_path=path, source=source, lines=lines)
     urdf = emb.urdf_path
     if not urdf.is_relative_to(emb.folder):

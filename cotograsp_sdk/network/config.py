@@ -6,7 +6,7 @@ measurement on a 2-core laptop-class CPU (benchmarks/results/network.json).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 from cotograsp_sdk.errors import UnknownNameError
 

@@ -54,9 +54,10 @@ def templates_dir() -> Path:
 def load_templates(folder: Path | None = None) -> list[TopologyTemplate]:
     """All templates of `folder` (default: the shipped templates/), sorted M1, M2, ..."""
     folder = folder or templates_dir()
-    out = [parse_model(p, TopologyTemplate, TEMPLATE_SCHEMA_VERSION) for p in folder.glob("M*.yaml")]
+    paths = sorted(folder.glob("M*.yaml"))
+    out = [parse_model(p, TopologyTemplate, TEMPLATE_SCHEMA_VERSION)[0] for p in paths]
     ids = [t.id for t in out]
-    for p, t in zip(folder.glob("M*.yaml"), out):
+    for p, t in zip(paths, out):
         if p.stem != t.id:
             raise SpecError(str(p), [(None, "id", f"id {t.id!r} does not match the file name {p.name}")])
     dup = sorted({i for i in ids if ids.count(i) > 1})
