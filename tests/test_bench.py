@@ -43,3 +43,14 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     assert code == 0, err
     code, stdout, _ = run_cli(capsys, "bench", "--compare", str(out), str(out2))
     assert code == 0 and "allegro/cotograsp/SR_per_topology_avg" in stdout
+
+
+def test_bench_bad_input(capsys, tmp_path):
+    code, _, err = run_cli(capsys, "bench", "--hand", "allegro")
+    assert code == 1 and "--out DIR is required" in err
+    code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--protocol", "gentle", "--out", str(tmp_path))
+    assert code == 1 and "--protocol: unknown ['gentle']; valid: cotograsp, strict" in err
+    code, _, err = run_cli(capsys, "bench", "--hand", "nohand", "--out", str(tmp_path))
+    assert code == 1 and "unknown hand 'nohand'" in err
+    code, _, err = run_cli(capsys, "bench", "--compare", str(tmp_path), str(tmp_path))
+    assert code == 1 and "no results.json there" in err
