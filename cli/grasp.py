@@ -15,6 +15,7 @@ from cotograsp_sdk.io import ensure_writable
 from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.objects.sets import object_set
+from cotograsp_sdk.physics.protocol import PROTOCOLS
 from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, Options, grasp_record_header
 
 
@@ -29,9 +30,13 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="grasps.json", help="grasp JSON (an .npz with the arrays is written beside it)")
     p.add_argument("--render", help="PNG of the first grasp from a few viewpoints")
-    p.add_argument("--sim", action="store_true", help="run the physics check (needs the PyBullet check, issue 7)")
+    p.add_argument("--sim", action="store_true", help="run the PyBullet physics check on each grasp (--protocol)")
+    p.add_argument("--protocol", default="cotograsp", choices=sorted(PROTOCOLS), help="physics-check preset for --sim")
     p.add_argument("--no-label-check", action="store_true", help="ablation: skip the label-consistency check")
     p.add_argument("--no-force-closure", action="store_true", help="ablation: skip the force-closure check")
+    p.add_argument("--no-final-check", action="store_true",
+                   help="keep optimised grasps even when they do not read as the requested topology or penetrate > 5 mm")
+    p.add_argument("--no-pose-refinement", action="store_true", help="optimise the joints only, not the object pose")
     p.add_argument("--pose-budget", type=int, default=10, help="poses tried per requested grasp")
     p.add_argument("--weights", help="network checkpoint (default: the hand's shipped one)")
     p.add_argument("--resample-budget", type=int, default=20, help="network samples per pose (paper: 20)")
@@ -39,8 +44,6 @@ def register(sub) -> None:
 
 
 def cmd_grasp(args) -> int:
-    if args.sim:
-        raise CotoError("--sim: the PyBullet physics check is not part of this SDK version yet; run without --sim")
     if args.num < 1:
         raise CotoError(f"--num must be at least 1, got {args.num}")
     out = Path(args.out)
@@ -57,18 +60,31 @@ def cmd_grasp(args) -> int:
     synth = GraspSynthesizer(hand, args.weights, options=Options(label_check=not args.no_label_check,
                                                    force_closure=not args.no_force_closure,
                                                    resample_budget=args.resample_budget,
-                                                   pose_budget=args.pose_budget))
+                                                   pose_budget=args.pose_budget,
+                                                   final_check=not args.no_final_check,
+                                                   refine_pose=not args.no_pose_refinement))
     synth.predictor.topologies.get(args.topology)  # unknown/unsupported topology fails before any work
     t0 = time.perf_counter()
     result = synth.run(obj, args.topology, num=args.num, seed=args.seed)
     wall = time.perf_counter() - t0
     header = grasp_record_header(hand, obj, synth, args.seed, args.num, args.topology, result, wall)
+    if args.sim:  # in this process: the hand and object are already loaded
+        from cotograsp_sdk.objects.geometry import ObjectGeometry
+        from cotograsp_sdk.physics.protocol import protocol
+        from cotograsp_sdk.physics.simulate import HandSimulator, simulate_record
+
+        sim, geo = HandSimulator(hand), ObjectGeometry(obj)
+        for g in result["grasps"]:
+            g.setdefault("simulation", {})[args.protocol] = simulate_record(sim, obj, geo, g, protocol(args.protocol))
+        sim.close()
     write_grasp_file(out, {**header, "grasps": result["grasps"]})
     _write_npz(out.with_suffix(".npz"), hand, result["grasps"])
     for i, g in enumerate(result["grasps"]):
         r = g["recognition"]
         print(f"grasp {i}: recognised {r['label']} (score {r['score']:.2f}, zones {r['observed_zones']}), "
-              f"E_dist {g['energy']['dist']:.2e}, max penetration {g['max_penetration_mm']:.1f} mm, resamples {g['resamples']}")
+              f"E_dist {g['energy']['dist']:.2e}, max penetration {g['max_penetration_mm']:.1f} mm, resamples {g['resamples']}"
+              + (f", physics: {'held' if g['simulation'][args.protocol]['success'] else 'failed'} "
+                 f"({g['simulation'][args.protocol]['reason']})" if args.sim else ""))
     t = header["timings_s"]
     print(f"{len(result['grasps'])}/{args.num} grasps of {obj.path.name} with {result['topology']} on {hand.name} in "
           f"{wall:.2f} s ({t['per_grasp_excluding_preprocessing']:.3f} s per grasp after {t['object_preprocessing']:.2f} s "

@@ -30,16 +30,22 @@ def tiny_weights(tmp_path_factory):
 def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
     out = tmp_path / "g.json"
     code, stdout, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "F24", "--weights", str(tiny_weights),
-                                "--no-label-check", "--no-force-closure", "--num", "2", "--seed", "3", "--out", str(out),
-                                "--render", str(tmp_path / "g.png"))
+                                "--no-label-check", "--no-force-closure", "--no-final-check", "--num", "2", "--seed", "3",
+                                "--out", str(out), "--render", str(tmp_path / "g.png"), "--sim")
     assert code == 0, err
     data = json.loads(out.read_text())
     assert data["format"] == "cotograsp-grasps" and data["hand"] == "allegro" and data["requested_topology"] == "M3"
     assert data["seed"] == 3 and data["object"]["path"].endswith("mug.obj") and len(data["grasps"]) == 2
     g = data["grasps"][0]
     for key in ("T_palm_object", "joints", "squeezed_joints", "pregrasp_joints", "T_palm_object_approach", "energy",
-                "checks", "resamples", "recognition", "max_penetration_mm"):
+                "checks", "resamples", "recognition", "max_penetration_mm", "engine_penetration_mm",
+                "engine_self_overlap_mm", "pose_refinement_m", "simulation"):
         assert key in g, key
+    assert set(g["checks"]) == {"label_check", "force_closure", "final_check"}
+    assert g["pose_refinement_m"] <= 0.02 + 1e-6  # energy.POSE_REFINE_MAX_M
+    sim = g["simulation"]["cotograsp"]  # --sim: the PyBullet check ran on each grasp
+    assert isinstance(sim["success"], bool) and sim["reason"] and "physics:" in stdout
+    assert data["stats"]["final_checks"] >= 2
     assert set(g["energy"]) == {"dist", "pen", "spen", "joint", "rep"}
     assert set(data["timings_s"]) >= {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
     hand = load_hand("allegro")
@@ -52,7 +58,8 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
     assert (tmp_path / "g.png").read_bytes()[:4] == b"\x89PNG"
     # Reproducible with a seed.
     code, _, _ = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
-                         "--no-label-check", "--no-force-closure", "--num", "2", "--seed", "3", "--out", str(tmp_path / "h.json"))
+                         "--no-label-check", "--no-force-closure", "--no-final-check", "--num", "2", "--seed", "3",
+                         "--out", str(tmp_path / "h.json"))
     again = json.loads((tmp_path / "h.json").read_text())
     assert again["grasps"][0]["joints"] == g["joints"]
     # The record classifies with `coto classify` (shared format).

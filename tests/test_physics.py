@@ -48,8 +48,9 @@ def test_out_of_reach_object_is_pushed_away(tripod):
     far = T.copy()
     far[:3, 3] += np.asarray(hand.spec.palm_direction) * 0.3
     r = HandSimulator(hand).run(q, q, far, geo, protocol("cotograsp"), 0.0)
-    # 0.05 N on 100 g for 1 s: 0.5 m/s^2, so 25 cm.
-    assert not r.success and "moved 25" in r.reason and r.contacts == 0
+    # 0.05 N on 100 g: 0.5 m/s^2 with nothing holding it; the run stops once it is 2 cm away.
+    assert not r.success and r.reason.startswith("moved") and r.contacts == 0
+    assert list(r.displacement_m) == ["+x"] and r.displacement_m["+x"] >= 0.02  # later directions skipped
 
 
 def test_deep_initial_penetration_is_rejected(tripod):

@@ -10,7 +10,7 @@ import trimesh
 from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
-from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
+from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
 from cotograsp_sdk.topology.templates import HandTopologies
@@ -89,14 +89,29 @@ def test_energy_optimisation_pulls_fingertips_to_targets(ball):
     q_goal = hand.model.pose("canonical").clone()
     H = hand.handprint.at(hand.model, q_goal[None])[0, :, :3].detach()
     z = hand.handprint.zone
-    targets = ContactTargets.from_lists([{10: H[z == 10][:5], 22: H[z == 22][:5]}])
-    T_op = torch.eye(4)[None]
-    T_op[0, :3, 3] = torch.tensor([5.0, 0, 0])  # object far away: only E_dist, E_j, E_spen act
+    T_po = torch.eye(4)[None]
+    T_po[0, :3, 3] = torch.tensor([5.0, 0, 0])  # object 5 m away: only E_dist, E_j, E_spen act
+    # One target per zone, in the object's frame: the zone's first handprint point at q_goal.
+    targets = ContactTargets.from_lists([{10: H[z == 10][0] - T_po[0, :3, 3], 22: H[z == 22][0] - T_po[0, :3, 3]}])
     active = torch.zeros(1, 23, dtype=torch.bool)
     active[0, [10, 11, 22]] = True
     q0 = hand.model.pose("open")[None]
-    before = energy.terms(q0, T_op, targets, active, late=True)["dist"]
-    q, terms, iters = energy.optimise(q0, T_op, targets, active, iterations=150)
+    before = energy.terms(q0, T_po, targets, active, late=True)["dist"]
+    q, T_after, terms, iters = energy.optimise(q0, T_po, targets, active, iterations=150, refine_pose=False)
     assert terms["dist"][0] < 0.2 * before[0]
+    assert torch.equal(T_after, T_po)  # no refinement asked for
     assert (q >= hand.model.lower - 1e-6).all() and (q <= hand.model.upper + 1e-6).all()
     assert terms["pen"][0] == 0
+
+
+def test_pose_refinement_is_bounded_and_turns_about_the_object_centre():
+    T = torch.eye(4)[None].repeat(2, 1, 1)
+    T[:, :3, 3] = torch.tensor([0.1, 0.0, 0.05])
+    dt = torch.tensor([[0.01, 0, 0], [0, 0, 0]])
+    dr = torch.tensor([[0, 0, 0], [0, 0, np.pi / 2]])
+    out = refined_pose(T, dt, dr)
+    assert torch.allclose(out[0, :3, 3], torch.tensor([0.11, 0.0, 0.05]))  # translation only
+    assert torch.allclose(out[1, :3, 3], T[1, :3, 3])  # a turn keeps the object's centre in place
+    assert torch.allclose(out[1, :3, :3] @ torch.tensor([1.0, 0, 0]), torch.tensor([0.0, 1, 0]), atol=1e-6)
+    big = _clamp_norm(torch.tensor([[0.3, 0.4, 0.0]]), POSE_REFINE_MAX_M)
+    assert torch.isclose(big.norm(), torch.tensor(POSE_REFINE_MAX_M))

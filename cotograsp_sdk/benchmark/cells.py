@@ -78,6 +78,7 @@ def run_cell(spec: CellSpec, out: Path) -> dict:
             grasps, stats = res["grasps"], res["stats"]
             record["synthesis"] = {"poses": stats.poses, "label_checks": stats.label_checks, "label_passed": stats.label_passed,
                                    "fc_checks": stats.fc_checks, "fc_passed": stats.fc_passed,
+                                   "final_checks": stats.final_checks, "final_passed": stats.final_passed,
                                    "timings_s": stats.timings_s, "found": len(grasps)}
         except CotoError as err:  # includes NoGraspFound
             grasps = []

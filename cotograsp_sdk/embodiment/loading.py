@@ -15,6 +15,9 @@ import yaml
 from cotograsp_sdk.embodiment.schema import SCHEMA_VERSION, EmbodimentSpec
 from cotograsp_sdk.errors import SpecError
 
+#: Spec fields left out of spec_hash (see Embodiment.spec_hash).
+SYNTHESIS_ONLY_FIELDS = {"version", "description", "checkpoint", "energy_weights", "pose_sampling", "squeeze"}
+
 KeyPath = tuple[Any, ...]
 
 
@@ -162,9 +165,11 @@ class Embodiment:
         """sha256 of the spec content and the URDF bytes: keys caches and checkpoints.
 
         Version, description and checkpoint path are excluded so that releasing or
-        re-describing a hand does not invalidate its workspace or weights.
+        re-describing a hand does not invalidate its workspace or weights; so are the
+        settings only grasp synthesis reads (energy weights, pose sampling, squeeze), which
+        neither the workspace nor the network depends on.
         """
-        content = self.spec.model_dump(exclude={"version", "description", "checkpoint"})
+        content = self.spec.model_dump(exclude=SYNTHESIS_ONLY_FIELDS)
         h = hashlib.sha256(json.dumps(content, sort_keys=True).encode())
         h.update(self.urdf_path.read_bytes())
         return h.hexdigest()[:16]

@@ -203,6 +203,55 @@ class ObjectGeometry:
             p.disconnect(client)
         return out
 
+    @cached_property
+    def _convex_part_planes(self) -> list[np.ndarray]:
+        """Per convex part of convex_decomposition(): (F, 4) outward facet planes [n, offset]."""
+        parts = trimesh.load(self.convex_decomposition(), force="mesh", process=False).split(only_watertight=False)
+        return [ConvexHull(part.vertices).equations for part in parts if len(part.vertices) >= 4]
+
+    @cached_property
+    def _convex_parts_torch(self) -> tuple[Tensor, Tensor]:
+        """All facet planes stacked (F_total, 4) and the part index of each (F_total,)."""
+        planes = self._convex_part_planes
+        if not planes:
+            return torch.zeros(0, 4), torch.zeros(0, dtype=torch.long)
+        return (torch.tensor(np.concatenate(planes), dtype=torch.float32),
+                torch.cat([torch.full((len(p),), i, dtype=torch.long) for i, p in enumerate(planes)]))
+
+    def physics_penetration(self, points: Tensor) -> Tensor:
+        """(..., 3) object-frame points -> depth (...) metres inside the convex parts the physics
+        engine collides with (0 outside); differentiable. Differs from the mesh SDF where the
+        decomposition fills cavities (a mug's inside) or rounds concave corners."""
+        planes, part = self._convex_parts_torch
+        flat = points.reshape(-1, 3)
+        if len(planes) == 0:
+            return torch.zeros(points.shape[:-1])
+        d = flat @ planes[:, :3].T + planes[:, 3]  # (P, F_total) signed distance to each facet plane
+        n_parts = int(part.max()) + 1
+        worst = torch.full((len(flat), n_parts), -float("inf")).scatter_reduce(
+            1, part.expand(len(flat), -1), d, reduce="amax")  # (P, parts): inside a part iff < 0
+        return torch.relu(-worst).amax(1).view(points.shape[:-1])
+
+    @cached_property
+    def physics_depth_grid(self) -> SDFGrid:
+        """physics_penetration() baked on the SDF's grid nodes (0 outside, depth inside), cached:
+        a grid lookup per optimiser step instead of a test against every facet (100x faster)."""
+        path = self.cache_path / "physics_depth.npz" if self.cache_path else None
+        if path is not None and path.is_file():
+            d = np.load(path)
+            return SDFGrid(torch.from_numpy(d["values"]), self.sdf.origin, self.sdf.spacing)
+        R = self.resolution
+        axes = [self.sdf.origin[i] + self.sdf.spacing * torch.arange(R) for i in range(3)]
+        nodes = torch.stack(torch.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+        with torch.no_grad():
+            values = torch.cat([self.physics_penetration(c) for c in nodes.split(20_000)]).view(R, R, R)
+        if path is not None:
+            def write(tmp: str) -> None:
+                with open(tmp, "wb") as f:
+                    np.savez(f, values=values.numpy())
+            atomic_write(path, write)
+        return SDFGrid(values, self.sdf.origin, self.sdf.spacing)
+
     def info(self) -> dict:
         return {
             "path": str(self.obj.path), "scale": self.obj.scale,

@@ -21,10 +21,18 @@ from scipy.spatial.transform import Rotation
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
-from cotograsp_sdk.physics.protocol import DIRECTIONS, Protocol
+from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
 
-#: Pre-grasp as a fraction of the grasp joints (peers' 0.9 q convention).
-PREGRASP_FRACTION = 0.9
+#: Pre-grasp: each finger opened along the way from the grasp q to the hand's `open` pose,
+#: by the first of these fractions (0 = the grasp itself, 1 = fully open) at which PyBullet
+#: sees that finger and the object overlap by at most PREGRASP_MAX_OVERLAP_M (else by the
+#: least-overlapping one). Spawning the object into overlapping links (even 0.9 q, the peers'
+#: convention) made the solver fire impulses of 10^3-10^5 N in the first step and throw the
+#: object out; opening the whole hand together swung the Shadow thumb into the object.
+PREGRASP_OPENING = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
+PREGRASP_MAX_OVERLAP_M = 0.001
+#: Joint speed limit (rad/s) for URDF joints that declare none (velocity="0").
+DEFAULT_MAX_JOINT_SPEED = 3.0
 #: Position-control gains (unitless in pybullet; the effort cap limits grip strength).
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 
@@ -33,11 +41,12 @@ POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 class SimResult:
     success: bool
     reason: str
-    displacement_m: dict = field(default_factory=dict)  # per direction, max during the hold
+    displacement_m: dict = field(default_factory=dict)  # per direction, max during the hold; stops at the first failure
     rotation_deg: dict = field(default_factory=dict)
     max_contact_force_n: float = 0.0
     penetration_m: float = 0.0  # deepest hand-object contact after settling
     contacts: int = 0
+    pregrasp_opening: float = 0.0  # PREGRASP_OPENING used: 0 = the grasp q, 1 = the open pose
     wall_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -74,6 +83,7 @@ class HandSimulator:
         self.link_index[p.getBodyInfo(self.body, physicsClientId=c)[0].decode()] = -1
         self.joint_ids = [names[j] for j in hand.spec.joints]
         self.efforts = [max(p.getJointInfo(self.body, i, physicsClientId=c)[10], 0.1) for i in self.joint_ids]
+        self.speeds = [p.getJointInfo(self.body, i, physicsClientId=c)[11] or DEFAULT_MAX_JOINT_SPEED for i in self.joint_ids]
         for a, b in [tuple(x) for x in hand.spec.self_collision.ignore_pairs] + self._adjacent_pairs():
             if a in self.link_index and b in self.link_index:
                 p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
@@ -84,19 +94,86 @@ class HandSimulator:
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
 
     def _adjacent_pairs(self) -> list[tuple[str, str]]:
-        """Links that touch by construction: through geometry-less links, or a grandparent."""
-        col = self.hand.collision
-        return [(col.link_names[int(i)], col.link_names[int(j)]) for i, j in col.pairs
-                if self._near_in_tree(col.link_names[int(i)], col.link_names[int(j)])]
-
-    def _near_in_tree(self, a: str, b: str) -> bool:
+        """Links that touch by construction: parent and child, and grandparent and grandchild
+        (through a geometry-less link such as a knuckle or the Shadow thumb hub)."""
         parent = self.hand.model.parent_of
-        return parent.get(parent.get(a, ""), None) == b or parent.get(parent.get(b, ""), None) == a
+        pairs = []
+        for link, up in parent.items():
+            pairs.append((link, up))
+            if up in parent:
+                pairs.append((link, parent[up]))
+        return pairs
 
     def _set_targets(self, q: np.ndarray) -> None:
-        p.setJointMotorControlArray(self.body, self.joint_ids, p.POSITION_CONTROL, targetPositions=list(q),
-                                    forces=self.efforts, positionGains=[POSITION_GAIN] * len(q),
-                                    velocityGains=[VELOCITY_GAIN] * len(q), physicsClientId=self.client)
+        # Per joint, to pass the URDF's velocity limit: without it the light finger links of a
+        # hand reached hundreds of rad/s within a few steps, tunnelled into the object and the
+        # solver answered with 10^5 N contact forces.
+        for i, target, effort, speed in zip(self.joint_ids, q, self.efforts, self.speeds):
+            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=effort,
+                                    positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN, maxVelocity=speed,
+                                    physicsClientId=self.client)
+
+    def static_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry) -> tuple[float, float]:
+        """Deepest hand-object and hand-hand overlap (metres) PyBullet sees with the joints at q,
+        no dynamics. Surface samples miss a finger that passes through a thin wall (a mug's
+        handle) as a whole; the engine's convex-convex test does not, and overlapping links make
+        the simulated hand explode. Keeps its own scene: do not mix with run()."""
+        c = self.client
+        if self.body is None or getattr(self, "_probe_objects", None) is None:
+            self._setup(PROTOCOLS["cotograsp"])
+            self._probe_objects = {}
+        key = str(geometry.convex_decomposition())
+        if key not in self._probe_objects:
+            col = p.createCollisionShape(p.GEOM_MESH, fileName=key, physicsClientId=c)
+            self._probe_objects[key] = p.createMultiBody(0, col, -1, physicsClientId=c)
+        obj = self._probe_objects[key]
+        p.resetBasePositionAndOrientation(obj, T_palm_object[:3, 3], _quat(T_palm_object[:3, :3]), physicsClientId=c)
+        with_object = self._overlap(q, obj)
+        # Contact points (unlike closest points) honour the ignore pairs set in _setup.
+        self_overlap = max([-cp[8] for cp in p.getContactPoints(self.body, self.body, physicsClientId=c)] + [0.0])
+        return with_object, self_overlap
+
+    def _overlap(self, q: np.ndarray, obj: int) -> float:
+        """Deepest hand-object overlap (metres) with the joints set to q (no stepping)."""
+        c = self.client
+        for i, v in zip(self.joint_ids, q):
+            p.resetJointState(self.body, i, float(v), physicsClientId=c)
+        p.performCollisionDetection(physicsClientId=c)
+        return max([-cp[8] for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c)] + [0.0])
+
+    def _fingers(self) -> list[tuple[list[int], list[int]]]:
+        """Per finger (a subtree hanging off the palm link): its pybullet link indices and the
+        positions of its joints in spec order."""
+        c, palm = self.client, self.link_index[self.hand.spec.palm_link]
+        parent = {i: p.getJointInfo(self.body, i, physicsClientId=c)[16] for i in range(p.getNumJoints(self.body, physicsClientId=c))}
+        roots: dict[int, list[int]] = {}
+        for link in parent:
+            root = link
+            while parent[root] not in (palm, -1):
+                root = parent[root]
+            if parent[root] == palm:
+                roots.setdefault(root, []).append(link)
+        return [(links, [k for k, j in enumerate(self.joint_ids) if j in links]) for links in roots.values()]
+
+    def _pregrasp(self, q: np.ndarray, obj: int, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, float]:
+        """Pre-grasp joints (see PREGRASP_OPENING) and the largest opening any finger needed."""
+        c = self.client
+        q_open = self.hand.model.pose("open").numpy()
+        candidates = [np.clip(q + (q_open - q) * a, lower, upper) for a in PREGRASP_OPENING]
+        depth = []  # per candidate: link -> deepest overlap (m)
+        for qa in candidates:
+            self._overlap(qa, obj)
+            d: dict[int, float] = {}
+            for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c):
+                d[cp[3]] = max(d.get(cp[3], 0.0), -cp[8])
+            depth.append(d)
+        q_pre, widest = candidates[0].copy(), PREGRASP_OPENING[0]
+        for links, joints in self._fingers():
+            per = [max([d.get(link, 0.0) for link in links] + [0.0]) for d in depth]
+            k = next((k for k, v in enumerate(per) if v <= PREGRASP_MAX_OVERLAP_M), int(np.argmin(per)))
+            q_pre[joints] = candidates[k][joints]
+            widest = max(widest, PREGRASP_OPENING[k])
+        return q_pre, widest
 
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
             proto: Protocol, initial_penetration_m: float) -> SimResult:
@@ -105,17 +182,18 @@ class HandSimulator:
             return SimResult(False, f"initial penetration {initial_penetration_m * 1000:.1f} mm > "
                                     f"{proto.max_initial_penetration_m * 1000:.0f} mm")
         c = self.client
+        self._probe_objects = None  # resetSimulation below removes the static_penetration scene
         self._setup(proto)
         lower, upper = self.hand.model.lower.numpy(), self.hand.model.upper.numpy()
-        q_pre = np.clip(PREGRASP_FRACTION * q, lower, upper)
-        for i, v in zip(self.joint_ids, q_pre):
-            p.resetJointState(self.body, i, float(v), physicsClientId=c)
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geometry.convex_decomposition()), physicsClientId=c)
         obj = p.createMultiBody(proto.object_mass_kg, col, -1, T_palm_object[:3, 3], _quat(T_palm_object[:3, :3]), physicsClientId=c)
         p.changeDynamics(obj, -1, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
                          rollingFriction=0.0, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        q_pre, opening = self._pregrasp(q, obj, lower, upper)
+        for i, v in zip(self.joint_ids, q_pre):
+            p.resetJointState(self.body, i, float(v), physicsClientId=c)
         dt = proto.time_step_s
-        res = SimResult(True, "held")
+        res = SimResult(True, "held", pregrasp_opening=opening)
 
         def step(n: int, force=None) -> bool:
             for _ in range(n):
@@ -142,9 +220,11 @@ class HandSimulator:
         res.contacts = len(contacts)
         res.penetration_m = max([-cp[8] for cp in contacts] + [0.0])
         for d in DIRECTIONS:
+            if res.max_contact_force_n > proto.max_contact_force_n:
+                break  # already a failure (severe interpenetration): no need to push the object
             force = [proto.force_n * x for x in d]
             name = "".join(("+" if x > 0 else "-") + a for x, a in zip(d, "xyz") if x)
-            worst, worst_rot = 0.0, 0.0
+            worst, worst_rot, turned = 0.0, 0.0, False
             for _ in range(int(proto.hold_s / dt / 50)):
                 if not step(50, force):
                     res.success, res.reason = False, f"over the {proto.wall_limit_s:.0f} s time limit"
@@ -152,11 +232,16 @@ class HandSimulator:
                 pos, orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
                 worst = max(worst, float(np.linalg.norm(np.subtract(pos, pos0))))
                 worst_rot = max(worst_rot, _angle_deg(orn0, orn))
+                turned = proto.max_rotation_deg is not None and worst_rot >= proto.max_rotation_deg
+                if worst >= proto.max_displacement_m or turned or res.max_contact_force_n > proto.max_contact_force_n:
+                    break  # the grasp has failed: the rest of this hold cannot change that
             res.displacement_m[name] = round(worst, 5)
             res.rotation_deg[name] = round(worst_rot, 3)
             if worst >= proto.max_displacement_m and res.success:
                 res.success, res.reason = False, f"moved {worst * 100:.1f} cm under {name}"
-        if res.success and proto.max_rotation_deg is not None and max(res.rotation_deg.values()) >= proto.max_rotation_deg:
+            if not res.success or turned:
+                break  # later directions are not simulated: the outcome is decided (saves most of the time)
+        if res.success and proto.max_rotation_deg is not None and max(res.rotation_deg.values(), default=0.0) >= proto.max_rotation_deg:
             res.success, res.reason = False, f"turned {max(res.rotation_deg.values()):.0f} deg"
         if res.max_contact_force_n > proto.max_contact_force_n:
             res.success, res.reason = False, f"contact force {res.max_contact_force_n:.0f} N > {proto.max_contact_force_n:.0f} N"

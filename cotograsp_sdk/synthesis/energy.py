@@ -1,7 +1,14 @@
-"""Energy optimisation of the joints (seed section D, Eq. 15-19), batched over grasps.
+"""Energy optimisation of the joints and a small object-pose refinement (seed section D,
+Eq. 15-19), batched over grasps.
 
-Everything is in the palm frame; the object enters through its SDF, queried after moving
-hand points into the object's centred frame with T_object_palm.
+Hand points live in the palm frame; the object enters through its SDF, queried after moving
+hand points into the object's centred frame. The refinement moves the object in the palm
+frame: T_palm_object' = [R(delta_r) R, t + delta_t], a rotation about the object's centre.
+
+Contact targets are one point per zone: the barycentre of the zone's predicted contacts
+projected onto the object (the same points the force-closure check uses). Measured on dev
+objects: pulling each zone to every one of its (tens of) predicted points left the zone
+between them, 2-3 cm from the object, and curled neighbouring phalanges onto it.
 """
 
 from __future__ import annotations
@@ -11,27 +18,32 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 
-#: Repulsion margin of inactive hand points from the object (paper: 5 mm).
-REPULSION_MARGIN_M = 0.005
-#: Adam step on the joints (authors' code: 0.05 rad).
+#: Repulsion margin of inactive hand points from the object: the recogniser's 5 mm contact
+#: gate plus 2 mm, so that an inactive zone the optimiser pushed back does not read as touching.
+REPULSION_MARGIN_M = 0.007
+#: Adam steps: joints (authors' code: 0.05 rad), pose translation (m) and rotation (rad).
 OPT_LEARNING_RATE = 0.05
+POSE_LEARNING_RATE_M = 0.002
+POSE_LEARNING_RATE_RAD = 0.01
+#: The refinement stays small: the pose sampler chose the approach (metres, radians).
+POSE_REFINE_MAX_M = 0.02
+POSE_REFINE_MAX_RAD = 0.2
 #: Iterations (authors' code: 75); E_spen and E_rep switch on after this fraction.
 OPT_ITERATIONS = 75
 LATE_TERMS_AFTER = 1 / 3
 #: Stop early when the total energy improved less than this (relative) over 10 iterations.
 CONVERGENCE_RTOL = 1e-3
-#: The optimiser uses every k-th handprint point (2048 -> 512: ~8 mm spacing, every zone
-#: keeps points); measured 4x faster per iteration than the full handprint.
+#: E_pen / E_rep use every k-th handprint point (2048 -> 512: ~8 mm spacing, every zone keeps
+#: points; 4x faster per iteration). E_dist uses the full handprint (few targets, cheap).
 HANDPRINT_STRIDE = 4
 
 
 @dataclass
 class ContactTargets:
-    """Predicted contact points per grasp, padded: points (B, M, 3) palm frame, zone (B, M), mask (B, M)."""
+    """One target per zone, padded: points (B, K, 3) in the object's centred frame, zone (B, K), mask (B, K)."""
 
     points: Tensor
     zone: Tensor
@@ -39,23 +51,39 @@ class ContactTargets:
 
     @staticmethod
     def from_lists(items: list[dict[int, Tensor]]) -> "ContactTargets":
-        M = max(1, max(sum(len(v) for z, v in d.items() if z not in PALM_ZONE_IDS) for d in items))
+        """items: per grasp, zone -> (3,) target point (object frame)."""
+        K = max(1, max(len(d) for d in items))
         B = len(items)
-        pts, zone, mask = torch.zeros(B, M, 3), torch.zeros(B, M, dtype=torch.long), torch.zeros(B, M, dtype=torch.bool)
+        pts, zone, mask = torch.zeros(B, K, 3), torch.zeros(B, K, dtype=torch.long), torch.zeros(B, K, dtype=torch.bool)
         for b, d in enumerate(items):
-            k = 0
-            for z, v in sorted(d.items()):
-                if z in PALM_ZONE_IDS:  # the palm does not move with q: not a distance target
-                    continue
-                pts[b, k:k + len(v)], zone[b, k:k + len(v)], mask[b, k:k + len(v)] = v, z, True
-                k += len(v)
+            for k, (z, v) in enumerate(sorted(d.items())):
+                pts[b, k], zone[b, k], mask[b, k] = torch.as_tensor(v, dtype=torch.float32), z, True
         return ContactTargets(pts, zone, mask)
+
+    def repeat(self, n: int) -> "ContactTargets":
+        return ContactTargets(self.points.repeat(n, 1, 1), self.zone.repeat(n, 1), self.mask.repeat(n, 1))
+
+
+def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Tensor:
+    """T_palm_object (B, 4, 4) moved by delta_t (B, 3) metres and rotated by the axis-angle
+    delta_r (B, 3) radians about the object's centre, both in the palm frame."""
+    w = delta_r
+    K = torch.zeros(len(w), 3, 3, dtype=w.dtype)
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
+    K = K - K.transpose(1, 2)
+    R = torch.linalg.matrix_exp(K)
+    T = torch.zeros_like(T_palm_object)
+    T[:, :3, :3] = R @ T_palm_object[:, :3, :3]
+    T[:, :3, 3] = T_palm_object[:, :3, 3] + delta_t
+    T[:, 3, 3] = 1
+    return T
 
 
 class GraspEnergy:
     def __init__(self, hand: Hand, geometry: ObjectGeometry):
         self.hand, self.geo = hand, geometry
-        self.handprint = hand.handprint.subset(HANDPRINT_STRIDE)
+        self.handprint = hand.handprint
+        self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
         w = hand.spec.energy_weights
         self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep}
         self.tau = hand.spec.self_collision.spen_margin_m
@@ -64,29 +92,35 @@ class GraspEnergy:
         self.link_idx = col.link_idx
         self.link_centre = col.points.mean(1)  # (G, 3) link-frame centroids of the collision samples
 
-    def terms(self, q: Tensor, T_object_palm: Tensor, targets: ContactTargets, active_zones: Tensor,
+    def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
               late: bool) -> dict[str, Tensor]:
-        """q (B, D); T_object_palm (B, 4, 4); active_zones (B, 23) bool. Returns (B,) per term."""
+        """q (B, D) rad; T_palm_object (B, 4, 4) object centred frame -> palm; active_zones (B, 23) bool.
+        Returns (B,) per term."""
         hand = self.hand
         T = hand.model.link_transforms(q)
         H = self.handprint.from_transforms(T)[..., :3]  # (B, N, 3) palm frame
         zone = self.handprint.zone
-        # E_dist: each predicted point to the nearest handprint point of its own zone, squared.
-        d2 = torch.cdist(targets.points, H).pow(2)  # (B, M, N)
+        R, t = T_palm_object[:, :3, :3], T_palm_object[:, None, :3, 3]
+        # E_dist: each zone target to the nearest handprint point of its own zone, squared (m^2).
+        goal = targets.points @ R.transpose(1, 2) + t  # (B, K, 3) palm frame
+        d2 = torch.cdist(goal, H).pow(2)  # (B, K, N)
         same = targets.zone[..., None] == zone[None, None]
-        dist = torch.where(same, d2, torch.full_like(d2, 1e3)).amin(-1)
-        e_dist = (dist * targets.mask).sum(-1)
-        # Object SDF at every hand point (object frame).
-        Ho = H @ T_object_palm[:, :3, :3].transpose(1, 2) + T_object_palm[:, None, :3, 3]
-        sdf = self.geo.signed_distance(Ho)  # (B, N)
-        e_pen = torch.relu(-sdf).sum(-1)
+        e_dist = (torch.where(same, d2, torch.full_like(d2, 1e3)).amin(-1) * targets.mask).sum(-1)
+        # Object SDF at the sub-sampled hand points (object frame), metres.
+        Hs, zs = H[:, self.every], zone[self.every]
+        Ho = (Hs - t) @ R
+        sdf = self.geo.signed_distance(Ho)  # (B, N/stride)
+        # Depth inside the mesh or inside the convex parts PyBullet collides with (which fill
+        # cavities): a grasp the physics engine sees as penetrating fails there with > 500 N.
+        depth = torch.maximum(torch.relu(-sdf), self.geo.physics_depth_grid.query(Ho.reshape(-1, 3)).view(sdf.shape))
+        e_pen = depth.sum(-1)
         limits = torch.relu(q - hand.model.upper).pow(2).sum(-1) + torch.relu(hand.model.lower - q).pow(2).sum(-1)
         out = {"dist": e_dist, "pen": e_pen, "joint": limits}
         if late:
             c = (T[:, self.link_idx, :3, :3] @ self.link_centre[None, :, :, None]).squeeze(-1) + T[:, self.link_idx, :3, 3]
             gap = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)
-            out["spen"] = torch.relu(self.tau - gap).pow(2).sum(-1)
-            inactive = ~active_zones[:, zone]  # (B, N)
+            out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
+            inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
         else:
             zero = torch.zeros_like(e_dist)
@@ -96,24 +130,40 @@ class GraspEnergy:
     def total(self, terms: dict[str, Tensor]) -> Tensor:
         return sum(self.w[k] * v for k, v in terms.items())
 
-    def optimise(self, q0: Tensor, T_object_palm: Tensor, targets: ContactTargets, active_zones: Tensor,
-                 iterations: int = OPT_ITERATIONS) -> tuple[Tensor, dict[str, Tensor], int]:
-        """Adam on q from q0 (B, D). Returns q, final terms (B,), iterations run."""
+    def optimise(self, q0: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
+                 iterations: int = OPT_ITERATIONS, refine_pose: bool = True) -> tuple[Tensor, Tensor, dict[str, Tensor], int]:
+        """Adam on q from q0 (B, D) and, if refine_pose, on a bounded pose change.
+        Returns q (B, D), the refined T_palm_object (B, 4, 4), final terms (B,), iterations run."""
         q = q0.clone().requires_grad_(True)
-        opt = torch.optim.Adam([q], lr=OPT_LEARNING_RATE)
+        delta_t = torch.zeros(len(q0), 3, requires_grad=refine_pose)
+        delta_r = torch.zeros(len(q0), 3, requires_grad=refine_pose)
+        groups = [{"params": [q], "lr": OPT_LEARNING_RATE}]
+        if refine_pose:
+            groups += [{"params": [delta_t], "lr": POSE_LEARNING_RATE_M}, {"params": [delta_r], "lr": POSE_LEARNING_RATE_RAD}]
+        opt = torch.optim.Adam(groups)
         history = []  # total energy since the late terms switched on (the sum jumps there)
         it = 0
         for it in range(iterations):
             late = it >= iterations * LATE_TERMS_AFTER
-            e = self.total(self.terms(q, T_object_palm, targets, active_zones, late))
+            e = self.total(self.terms(q, refined_pose(T_palm_object, delta_t, delta_r), targets, active_zones, late))
             opt.zero_grad()
             e.sum().backward()
             opt.step()
+            if refine_pose:
+                with torch.no_grad():
+                    delta_t.copy_(_clamp_norm(delta_t, POSE_REFINE_MAX_M))
+                    delta_r.copy_(_clamp_norm(delta_r, POSE_REFINE_MAX_RAD))
             if late:
                 history.append(float(e.detach().sum()))
             if len(history) > 10 and history[-11] - history[-1] < CONVERGENCE_RTOL * abs(history[-11]):
                 break
         with torch.no_grad():
             q = self.hand.model.clamp(q)  # E_j keeps q near the limits; the output is inside them
-            final = self.terms(q, T_object_palm, targets, active_zones, late=True)
-        return q.detach(), {k: v.detach() for k, v in final.items()}, it + 1
+            T = refined_pose(T_palm_object, delta_t, delta_r)
+            final = self.terms(q, T, targets, active_zones, late=True)
+        return q.detach(), T.detach(), {k: v.detach() for k, v in final.items()}, it + 1
+
+
+def _clamp_norm(x: Tensor, limit: float) -> Tensor:
+    n = x.norm(dim=-1, keepdim=True).clamp_min(1e-12)
+    return x * (limit / n).clamp(max=1.0)

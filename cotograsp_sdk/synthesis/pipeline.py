@@ -38,6 +38,15 @@ HULL_SAMPLES = 2000
 MAX_SIZE_FRACTION_OF_WORKSPACE = 1.5
 #: Smallest object extent a hand can grasp (metres).
 MIN_OBJECT_EXTENT_M = 0.01
+#: Final check: deepest hand point inside the object (metres). Half the physics check's 1 cm
+#: initial-penetration gate; deeper grasps made PyBullet report > 500 N contact forces.
+FINAL_MAX_PENETRATION_M = 0.005
+#: Candidates that passed the label and force-closure checks, optimised per grasp still
+#: wanted: the final check rejects some, and one batched optimisation is cheaper than rounds.
+CANDIDATES_PER_GRASP = 3
+#: Final check: deepest overlap between the hand's own links, as PyBullet sees it (metres).
+#: Overlapping links make the simulated hand explode (joint speeds at pybullet's clamp in one step).
+FINAL_MAX_SELF_OVERLAP_M = 0.002
 
 
 class NoGraspFound(CotoError):
@@ -52,6 +61,8 @@ class Options:
     pose_budget: int = DEFAULT_POSE_BUDGET
     starts: tuple[str, ...] = ("canonical", "open")  # initial joint configurations, best kept
     use_network: bool = True  # False: ablation baseline, template zones projected onto the object
+    refine_pose: bool = True  # let the optimiser move the object a little (energy.POSE_REFINE_MAX_*)
+    final_check: bool = True  # keep only optimised grasps that read as the requested topology, shallow
 
 
 @dataclass
@@ -62,6 +73,8 @@ class Stats:
     label_passed: int = 0
     fc_checks: int = 0
     fc_passed: int = 0
+    final_checks: int = 0
+    final_passed: int = 0
     poses: int = 0
 
 
@@ -71,6 +84,7 @@ class GraspSynthesizer:
         self.predictor = ContactPredictor(hand, weights)
         self.options = options or Options()
         self._sampler: PoseSampler | None = None
+        self._probe = None  # PyBullet scene for the final check's penetration test
         with torch.no_grad():
             self._canonical_handprint = hand.handprint.at(hand.model, hand.model.pose("canonical")[None])[0, :, :3]
 
@@ -115,11 +129,37 @@ class GraspSynthesizer:
         sampler = self._sampler
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
-        template = set(topo.zones)
-        accepted = []  # (T_palm_object, contacts dict, resamples, checks)
+        found: list[dict] = []
         attempts_left = num * opt.pose_budget
+        while len(found) < num and attempts_left > 0:
+            want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
+            accepted, attempts_left = self._candidates(want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n,
+                                                       hp, hull_n, gen, stats)
+            if not accepted:
+                break
+            for g in self._optimise(accepted, topo, geo, obj, stats):
+                stats.final_checks += 1
+                ok = not opt.final_check or (g["checks"]["final_check"] and len(found) < num)
+                stats.final_passed += g["checks"]["final_check"]
+                if ok and len(found) < num:
+                    found.append(g)
+        if not found:
+            draws = opt.resample_budget if opt.use_network else 1
+            raise NoGraspFound(
+                f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {draws} "
+                f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
+                f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks}. "
+                "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check")
+        return {"grasps": found, "stats": stats, "preprocess_s": prep_s, "topology": topo.id}
+
+    def _candidates(self, want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n, hp, hull_n, gen, stats):
+        """Sample poses and network contacts until `want` pass the label and force-closure checks
+        (or the pose budget runs out). Returns the candidates and the poses left."""
+        opt = self.options
+        template = set(topo.zones)
+        accepted = []
         draws = opt.resample_budget if opt.use_network else 1  # contact hypotheses per pose
-        while len(accepted) < num and attempts_left > 0:
+        while len(accepted) < want and attempts_left > 0:
             attempts_left -= 1
             t = time.perf_counter()
             T_po = sampler.sample(frozenset(topo.zones), hp, hull_n, cloud_p.numpy())
@@ -146,26 +186,23 @@ class GraspSynthesizer:
                 if not ok:
                     continue
                 t = time.perf_counter()
+                targets, normals = self._zone_targets(contacts, T_po, geo)
                 fc = None
                 if opt.force_closure:
-                    fc = self._force_closure(contacts, T_po, geo, obj)
+                    fc = self._force_closure(targets, normals, obj)
                     stats.fc_checks += 1
                     stats.fc_passed += fc
                 stats.timings_s["force_closure"] += time.perf_counter() - t
-                if opt.force_closure and not fc:
+                if (opt.force_closure and not fc) or not targets:
                     continue
-                accepted.append({"T_palm_object": T_po, "contacts": contacts, "resamples": s,
+                accepted.append({"T_palm_object": T_po, "targets": targets, "resamples": s,
                                  "label_check": bool(ok), "force_closure": fc, "predicted_zones": sorted(zones)})
                 break
-        if not accepted:
-            raise NoGraspFound(
-                f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {draws} "
-                f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
-                f"{stats.fc_passed}/{stats.fc_checks}. Try another topology, more --num, or --no-label-check/--no-force-closure")
-        grasps = self._optimise(accepted, topo, geo, obj, stats)
-        return {"grasps": grasps, "stats": stats, "preprocess_s": prep_s, "topology": topo.id}
+        return accepted, attempts_left
 
-    def _force_closure(self, contacts, T_po, geo: ObjectGeometry, obj: GraspObject) -> bool:
+    def _zone_targets(self, contacts, T_po, geo: ObjectGeometry):
+        """Per zone: the barycentre of its predicted points (palm frame) projected onto the object.
+        Returns zone -> point and zone -> inward normal, object centred frame."""
         T_op = np.linalg.inv(T_po)
         in_obj = {z: v.numpy() @ T_op[:3, :3].T + T_op[:3, 3] for z, v in contacts.items()}
 
@@ -173,40 +210,46 @@ class GraspSynthesizer:
             p, n, d = geo.nearest_surface(torch.tensor(x, dtype=torch.float32))
             return p.numpy(), n.numpy(), d.numpy()
 
-        pts, normals = project_zone_barycentres(in_obj, nearest)
-        P = np.stack(list(pts.values())) if pts else np.zeros((0, 3))
+        return project_zone_barycentres(in_obj, nearest)
+
+    def _force_closure(self, targets, normals, obj: GraspObject) -> bool:
+        P = np.stack(list(targets.values())) if targets else np.zeros((0, 3))
         if distinct_contacts(P) < 3:  # point contacts with friction need 3 non-coincident ones in 3-D
             return False
         N = np.stack(list(normals.values()))
         return is_force_closure(contact_wrenches(P, N, np.zeros(3), float(obj.extents.max()) / 2))
 
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
-        hand = self.hand
+        hand, opt = self.hand, self.options
         t = time.perf_counter()
         energy = GraspEnergy(hand, geo)
-        S = len(self.options.starts)
+        S = len(opt.starts)
         B = len(accepted)
-        T_op = torch.tensor(np.stack([np.linalg.inv(a["T_palm_object"]) for a in accepted]), dtype=torch.float32)
-        targets = ContactTargets.from_lists([a["contacts"] for a in accepted])
+        T_po = torch.tensor(np.stack([a["T_palm_object"] for a in accepted]), dtype=torch.float32)
+        targets = ContactTargets.from_lists([a["targets"] for a in accepted])
         active = torch.zeros(B, 23, dtype=torch.bool)
         active[:, sorted(topo.zones)] = True
-        q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in self.options.starts])
-        rep = lambda x: torch.cat([x] * S)  # noqa: E731 - starts stacked along the batch
-        q, terms, iters = energy.optimise(q0, rep(T_op), ContactTargets(rep(targets.points), rep(targets.zone), rep(targets.mask)), rep(active))
+        q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in opt.starts])  # starts stacked along the batch
+        q, T_refined, terms, iters = energy.optimise(q0, T_po.repeat(S, 1, 1), targets.repeat(S), active.repeat(S, 1),
+                                                     refine_pose=opt.refine_pose)
         total = energy.total(terms).view(S, B)
         best = total.argmin(0)
         pick = best * B + torch.arange(B)
-        q_best = q[pick]
+        q_best, T_best = q[pick], T_refined[pick]
         best_terms = {k: v[pick] for k, v in terms.items()}
-        q_squeeze = self._squeeze(q_best, T_op, geo, active)
+        q_squeeze = self._squeeze(q_best, torch.linalg.inv(T_best), geo, active)
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = []
         for b, a in enumerate(accepted):
-            rec, pen = self._recognise(q_best[b], a["T_palm_object"], geo)
-            T_file = a["T_palm_object"] @ np.linalg.inv(obj.T_original_centred)
+            T_b = T_best[b].double().numpy()
+            rec, pen, phys_pen = self._recognise(q_best[b], T_b, geo)
+            T_file = T_b @ np.linalg.inv(obj.T_original_centred)
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
+            engine_pen, engine_self = self._engine_overlaps(q_best[b].numpy(), T_b, geo)
+            final_ok = (topo.id in (rec.tied or []) and max(pen, phys_pen, engine_pen) <= FINAL_MAX_PENETRATION_M
+                        and engine_self <= FINAL_MAX_SELF_OVERLAP_M)
             out.append({
                 "requested_topology": topo.id,
                 "T_palm_object": T_file.tolist(),
@@ -215,18 +258,29 @@ class GraspSynthesizer:
                 "pregrasp_joints": hand.model.joint_dict(hand.model.pose("open").numpy()),
                 # The palm 10 cm back along its normal: objects appear shifted along +palm_direction.
                 "T_palm_object_approach": (approach @ T_file).tolist(),
+                "pose_refinement_m": float(np.linalg.norm(T_b[:3, 3] - a["T_palm_object"][:3, 3])),
                 "energy": {k: float(v[b]) for k, v in best_terms.items()},
                 "energy_total": float(energy.total({k: v[b:b + 1] for k, v in best_terms.items()})),
-                "start": self.options.starts[int(best[b])],
+                "start": opt.starts[int(best[b])],
                 "optimiser_iterations": iters,
-                "checks": {"label_check": a["label_check"], "force_closure": a["force_closure"]},
+                "checks": {"label_check": a["label_check"], "force_closure": a["force_closure"], "final_check": bool(final_ok)},
                 "predicted_zones": a["predicted_zones"],
                 "resamples": a["resamples"],
                 "recognition": rec.to_dict(),
                 "max_penetration_mm": round(pen * 1000, 3),
+                "physics_penetration_mm": round(phys_pen * 1000, 3),  # handprint into the convex parts PyBullet uses
+                "engine_penetration_mm": round(engine_pen * 1000, 3),  # PyBullet's own deepest overlap at the joints
+                "engine_self_overlap_mm": round(engine_self * 1000, 3),  # and between the hand's own links
             })
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
+
+    def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
+        if self._probe is None:  # one PyBullet client per synthesiser, made on first use
+            from cotograsp_sdk.physics.simulate import HandSimulator
+
+            self._probe = HandSimulator(self.hand)
+        return self._probe.static_overlaps(q, T_palm_object, geo)
 
     def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo, active) -> torch.Tensor:
         """Execution aid (seed J): hand points near the object pushed `squeeze.distance_m` towards
@@ -252,7 +306,8 @@ class GraspSynthesizer:
         return hand.model.clamp(qs.detach())
 
     def _recognise(self, q, T_po, geo):
-        """Recognised topology and deepest penetration of a final grasp. Contact: a handprint point
+        """Recognised topology and deepest penetration (metres) into the mesh and into its convex
+        parts (what PyBullet collides with) of a final grasp. Contact: a handprint point
         within CONTACT_DISTANCE_M of the dense object surface (KD-tree on the object's samples)."""
         hand = self.hand
         with torch.no_grad():
@@ -263,7 +318,7 @@ class GraspSynthesizer:
         sdf = geo.signed_distance(Ho)
         touching = (dist < CONTACT_DISTANCE_M) | (sdf < 0)
         rec = recognise(observed_zones(hand.handprint.zone, touching), self.predictor.topologies)
-        return rec, float(torch.relu(-sdf).max())
+        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max())
 
 
 def grasp_record_header(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int, topology: str,
@@ -279,9 +334,11 @@ def grasp_record_header(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, s
         "checkpoint": str(synth.predictor.weights_path),
         "checkpoint_commit": synth.predictor.meta.get("commit"),
         "options": {"label_check": synth.options.label_check, "force_closure": synth.options.force_closure,
-                    "resample_budget": synth.options.resample_budget, "pose_budget": synth.options.pose_budget},
+                    "resample_budget": synth.options.resample_budget, "pose_budget": synth.options.pose_budget,
+                    "final_check": synth.options.final_check, "refine_pose": synth.options.refine_pose},
         "stats": {"poses": s.poses, "label_checks": s.label_checks, "label_passed": s.label_passed,
-                  "force_closure_checks": s.fc_checks, "force_closure_passed": s.fc_passed},
+                  "force_closure_checks": s.fc_checks, "force_closure_passed": s.fc_passed,
+                  "final_checks": s.final_checks, "final_passed": s.final_passed},
         "timings_s": {"object_preprocessing": round(result["preprocess_s"], 4),
                       **{k: round(v, 4) for k, v in s.timings_s.items()}, "total_wall": round(wall_s, 4),
                       "per_grasp_excluding_preprocessing": round((sum(s.timings_s.values())) / n, 4)},
