@@ -59,6 +59,7 @@ def cmd_bench(args) -> int:
                   f"SR {100 * m['SR_all_attempts']:.2f} % (all attempts), TC {100 * m['TC']:.2f} %, H_SR {m['H_SR']:.2f}, "
                   f"H_TC {m['H_TC']:.2f}, coverage {m['coverage_after_filter']:.2f}")
         print(f"{hand}: {r['grasps_found']}/{r['attempts']} grasps found, label check {r['label_check_pass_rate']:.2f}, "
-              f"force closure {r['force_closure_pass_rate']:.2f}, {r['seconds_per_grasp']:.2f} s per grasp")
+              f"force closure {r['force_closure_pass_rate']:.2f}, final check {r['final_check_pass_rate']:.2f}, "
+              f"{r['seconds_per_grasp']:.2f} s per grasp")
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     return 0

@@ -31,7 +31,13 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     for key in ("SR_per_topology_avg", "TC", "H_SR", "H_TC", "coverage_after_filter", "SR_per_group", "SR_per_object"):
         assert key in s["cotograsp"], key
     assert 0.0 <= s["cotograsp"]["SR_all_attempts"] <= 1.0
-    assert set(s["stage_seconds_per_grasp"]) == {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
+    assert set(s["stage_seconds_per_grasp"]) == {"pose_sampling", "network", "label_check", "force_closure", "optimisation",
+                                                "recognition"}
+    assert 0 <= s["final_check_pass_rate"] <= 1
+    for cell in (out / "cells").glob("allegro/*/*.json"):  # work spent on a failed search still counts
+        syn = json.loads(cell.read_text()).get("synthesis", {})
+        if syn.get("error", "").startswith("no "):
+            assert syn["label_checks"] > 0 and "timings_s" in syn
     report = (out / "report.md").read_text()
     assert "| allegro | cotograsp |" in report and (out / "allegro_sr_tc.png").is_file()
     code, _, err = run_cli(capsys, *args)

@@ -118,3 +118,26 @@ def test_bad_yaml_is_refused_with_line_and_key(capsys, home, tmp_path, case, com
     if key:
         assert m.group(2).endswith(key), err
     assert not (local_hands_dir() / "badhand").exists()
+
+
+def test_spec_hash_ignores_synthesis_only_settings(tmp_path):
+    """Energy weights, pose sampling and squeeze do not touch the workspace or the network, so
+    retuning them keeps the shipped checkpoint valid; a change the network sees does not."""
+    import shutil
+
+    from cotograsp_sdk.embodiment.loading import load_embodiment
+    from cotograsp_sdk.plugins.registry import get_embodiment
+
+    src = get_embodiment("allegro").spec_path.parent
+    dst = tmp_path / "allegro"
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    yaml_path = dst / "embodiment.yaml"
+    text = yaml_path.read_text()
+    base = load_embodiment(yaml_path).spec_hash
+    assert base == get_embodiment("allegro").spec_hash
+    tuned = text.replace("rep: 1.0}", "rep: 0.5}").replace("approach_distance_m: 0.10", "approach_distance_m: 0.12")
+    assert tuned != text
+    yaml_path.write_text(tuned)
+    assert load_embodiment(yaml_path).spec_hash == base
+    yaml_path.write_text(text.replace("min_distance_m: 0.002", "min_distance_m: 0.003"))  # workspace sampling reads it
+    assert load_embodiment(yaml_path).spec_hash != base

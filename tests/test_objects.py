@@ -157,3 +157,19 @@ def test_objects_cli(capsys):
     assert code == 0 and info["watertight"] and info["convexity"] > 0.9 and info["sdf_grid"] == [64, 64, 64]
     code, _, err = run_cli(capsys, "objects", "show", "dev:nope")
     assert code == 1 and "no object 'nope' in set 'dev'" in err
+
+
+def test_physics_penetration_sees_what_the_convex_parts_fill(tmp_path):
+    """Depth inside the convex decomposition PyBullet collides with: a cup's cavity is outside
+    the mesh (SDF > 0) but may be inside the parts; a solid box is the same either way."""
+    box = trimesh.creation.box(extents=[0.06, 0.04, 0.02])
+    box.export(tmp_path / "box.obj")
+    geo = ObjectGeometry(load_object(tmp_path / "box.obj"), resolution=TEST_RES, use_cache=False)
+    pts = torch.tensor([[0.0, 0.0, 0.0], [0.025, 0.0, 0.0], [0.0, 0.0, 0.03], [0.05, 0.05, 0.05]])
+    depth = geo.physics_penetration(pts)
+    np.testing.assert_allclose(depth.numpy(), [0.01, 0.005, 0.0, 0.0], atol=1.5e-3)  # VHACD keeps a box a box
+    grid = geo.physics_depth_grid.query(pts)
+    np.testing.assert_allclose(grid.numpy(), depth.numpy(), atol=2e-3)  # the baked grid agrees
+    x = pts[:2].clone().requires_grad_(True)
+    geo.physics_penetration(x).sum().backward()
+    assert x.grad[1, 0] < 0  # deeper towards the centre: the gradient points out

@@ -78,3 +78,35 @@ def test_simulate_command_adds_outcomes(capsys, tripod, tmp_path):
     assert "1/1 grasps held under the cotograsp protocol" in out
     sim = json.loads(f.read_text())["grasps"][0]["simulation"]["cotograsp"]
     assert sim["success"] and set(sim["displacement_m"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
+
+
+def test_static_overlaps_and_per_finger_pregrasp(tripod):
+    """PyBullet's own overlap test: the posed tripod touches (within the final check's 5 mm), the ball pushed 1 cm
+    towards the palm overlaps deeply; the pre-grasp opens the fingers that overlap until they
+    are free, leaving the others at the first opening."""
+    from cotograsp_sdk.physics.simulate import PREGRASP_MAX_OVERLAP_M, PREGRASP_OPENING
+
+    hand, q, obj, geo, T, _ = tripod
+    probe = HandSimulator(hand)
+    touching, self_overlap = probe.static_overlaps(q, T, geo)
+    assert touching < 0.005 and self_overlap < 0.002
+    deep = T.copy()
+    deep[:3, 3] -= np.asarray(hand.spec.palm_direction) * 0.01
+    assert probe.static_overlaps(q, deep, geo)[0] > touching + 0.005
+    sim = HandSimulator(hand)
+    sim._setup(protocol("cotograsp"))
+    import pybullet as p
+
+    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geo.convex_decomposition()), physicsClientId=sim.client)
+    body = p.createMultiBody(0, col, -1, T[:3, 3], [0, 0, 0, 1], physicsClientId=sim.client)
+    lower, upper = hand.model.lower.numpy(), hand.model.upper.numpy()
+    index = [hand.spec.joints.index(j) for j in ("joint_1.0", "joint_2.0", "joint_3.0")]
+    tight = q.copy()
+    tight[index] = np.minimum(tight[index] + 0.4, upper[index])  # the index finger curls into the ball
+    assert sim._overlap(tight, body) > 0.005
+    q_pre, widest = sim._pregrasp(tight, body, lower, upper)
+    assert widest > PREGRASP_OPENING[0] and sim._overlap(q_pre, body) <= PREGRASP_MAX_OVERLAP_M
+    first = np.clip(tight + (hand.model.pose("open").numpy() - tight) * PREGRASP_OPENING[0], lower, upper)
+    others = [k for k in range(len(q)) if k not in index and hand.spec.joints[k] != "joint_0.0"]
+    np.testing.assert_allclose(q_pre[others], first[others])  # fingers already free open by the first step only
+    assert len(sim._fingers()) == 4  # Allegro: index, middle, ring, thumb

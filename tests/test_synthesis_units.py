@@ -115,3 +115,20 @@ def test_pose_refinement_is_bounded_and_turns_about_the_object_centre():
     assert torch.allclose(out[1, :3, :3] @ torch.tensor([1.0, 0, 0]), torch.tensor([0.0, 1, 0]), atol=1e-6)
     big = _clamp_norm(torch.tensor([[0.3, 0.4, 0.0]]), POSE_REFINE_MAX_M)
     assert torch.isclose(big.norm(), torch.tensor(POSE_REFINE_MAX_M))
+
+
+def test_final_check_keeps_only_topology_correct_shallow_grasps():
+    """With the shipped Allegro network on the bundled toy cylinder, every returned M12 grasp
+    reads as M12 and overlaps the object and itself no deeper than the final check allows."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.pipeline import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M,
+                                                  GraspSynthesizer)
+
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    result = GraspSynthesizer(load_hand("allegro")).run(obj, "M12", num=2, seed=0)
+    stats = result["stats"]
+    assert result["grasps"] and stats.final_checks >= len(result["grasps"])
+    for g in result["grasps"]:
+        assert g["checks"]["final_check"] and "M12" in g["recognition"]["tied"]
+        worst = max(g["max_penetration_mm"], g["physics_penetration_mm"], g["engine_penetration_mm"])
+        assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g["engine_self_overlap_mm"] <= FINAL_MAX_SELF_OVERLAP_M * 1000

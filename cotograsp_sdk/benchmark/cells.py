@@ -60,6 +60,7 @@ def run_cell(spec: CellSpec, out: Path) -> dict:
     from cotograsp_sdk.objects.loading import load_object
     from cotograsp_sdk.physics.protocol import protocol
     from cotograsp_sdk.physics.simulate import simulate_record
+    from cotograsp_sdk.synthesis.pipeline import NoGraspFound
 
     record = {"spec": asdict(spec), "status": "done", "grasps": [], "error": None}
     t0 = time.perf_counter()
@@ -75,14 +76,19 @@ def run_cell(spec: CellSpec, out: Path) -> dict:
         record["object"] = {"extents_m": [float(e) for e in obj.extents], "convexity": geo.convexity}
         try:
             res = synth.run(obj, spec.topology, num=spec.per, seed=spec.seed)
-            grasps, stats = res["grasps"], res["stats"]
-            record["synthesis"] = {"poses": stats.poses, "label_checks": stats.label_checks, "label_passed": stats.label_passed,
-                                   "fc_checks": stats.fc_checks, "fc_passed": stats.fc_passed,
-                                   "final_checks": stats.final_checks, "final_passed": stats.final_passed,
-                                   "timings_s": stats.timings_s, "found": len(grasps)}
-        except CotoError as err:  # includes NoGraspFound
-            grasps = []
-            record["synthesis"] = {"found": 0, "error": str(err)}
+            grasps, stats, error = res["grasps"], res["stats"], None
+        except NoGraspFound as err:  # the work spent counts: its stats go into the pass rates and timings
+            grasps, stats, error = [], err.stats, str(err)
+        except CotoError as err:
+            grasps, stats, error = [], None, str(err)
+        record["synthesis"] = {"found": len(grasps)}
+        if stats is not None:
+            record["synthesis"].update(
+                poses=stats.poses, label_checks=stats.label_checks, label_passed=stats.label_passed,
+                fc_checks=stats.fc_checks, fc_passed=stats.fc_passed, final_checks=stats.final_checks,
+                final_passed=stats.final_passed, timings_s=stats.timings_s)
+        if error:
+            record["synthesis"]["error"] = error
         sim = _simulator(synth.hand)
         for g in grasps:
             g["simulation"] = {p: simulate_record(sim, obj, geo, g, protocol(p)) for p in spec.protocols}

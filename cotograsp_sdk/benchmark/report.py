@@ -16,7 +16,8 @@ from cotograsp_sdk.topology.templates import default_templates
 
 #: Convexity bands of the "SR retained" metric.
 CONVEX_MIN, NONCONVEX_MAX = 0.9, 0.4
-STAGES = ("pose_sampling", "network", "label_check", "force_closure", "optimisation")
+#: Synthesis stages timed per grasp (simulation excluded); "recognition" includes the final check.
+STAGES = ("pose_sampling", "network", "label_check", "force_closure", "optimisation", "recognition")
 
 
 def _held(g: dict, proto: str) -> bool:
@@ -45,13 +46,14 @@ def summarise(cells: list[dict], protocols: list[str]) -> dict:
         found = 0
         for c in ok:
             s = c.get("synthesis", {})
-            for k in ("label_checks", "label_passed", "fc_checks", "fc_passed"):
+            for k in ("label_checks", "label_passed", "fc_checks", "fc_passed", "final_checks", "final_passed"):
                 syn[k] += s.get(k, 0)
             for k, v in s.get("timings_s", {}).items():
                 stage[k] += v
             found += s.get("found", 0)
         res["label_check_pass_rate"] = syn["label_passed"] / max(1, syn["label_checks"])
         res["force_closure_pass_rate"] = syn["fc_passed"] / max(1, syn["fc_checks"])
+        res["final_check_pass_rate"] = syn["final_passed"] / max(1, syn["final_checks"])
         res["grasps_found"] = found
         res["attempts"] = sum(c["spec"]["per"] for c in ok)
         res["seconds_per_grasp"] = sum(stage[k] for k in STAGES) / max(1, found)
@@ -134,14 +136,15 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
     lines = [f"# CoToGrasp benchmark: {meta['objects_spec']}", "",
              f"hands {', '.join(summary)}; {meta['per']} grasps per object and topology; protocols {', '.join(protocols)}; "
              f"ablation `{meta['ablation']}`; seed {meta['seed']}; commit {meta['commit']}; machine {meta['machine']}", ""]
-    lines += ["| hand | protocol | SR % (per-topology avg) | SR % (all attempts) | TC % | H_SR | H_TC | coverage | label-check pass | force-closure pass | s/grasp |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["| hand | protocol | SR % (per-topology avg) | SR % (all attempts) | TC % | H_SR | H_TC | coverage | label-check pass | force-closure pass | final-check pass | s/grasp |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for hand, r in summary.items():
         for p in protocols:
             m = r[p]
             lines.append(f"| {hand} | {p} | {100 * m['SR_per_topology_avg']:.2f} | {100 * m['SR_all_attempts']:.2f} | {100 * m['TC']:.2f} | "
                          f"{m['H_SR']:.2f} | {m['H_TC']:.2f} | {m['coverage_after_filter']:.2f} | {r['label_check_pass_rate']:.2f} | "
-                         f"{r['force_closure_pass_rate']:.2f} | {r['seconds_per_grasp']:.2f} |")
+                         f"{r['force_closure_pass_rate']:.2f} | {r.get('final_check_pass_rate', float('nan')):.2f} | "
+                         f"{r['seconds_per_grasp']:.2f} |")
     lines.append("")
     for hand, r in summary.items():
         st = r["stage_seconds_per_grasp"]
@@ -206,7 +209,8 @@ def compare(a: dict, b: dict) -> str:
             for key in ("SR_per_topology_avg", "SR_all_attempts", "TC", "H_SR", "H_TC", "coverage_after_filter"):
                 va, vb = ra.get(proto, {}).get(key), rb.get(proto, {}).get(key)
                 rows.append(f"{hand}/{proto}/{key}".ljust(width) + f"{_fmt(va):>12} {_fmt(vb):>12}")
-        for key in ("label_check_pass_rate", "force_closure_pass_rate", "seconds_per_grasp", "grasps_found"):
+        for key in ("label_check_pass_rate", "force_closure_pass_rate", "final_check_pass_rate", "seconds_per_grasp",
+                    "grasps_found"):
             rows.append(f"{hand}/{key}".ljust(width) + f"{_fmt(ra.get(key)):>12} {_fmt(rb.get(key)):>12}")
     return "\n".join(rows)
 

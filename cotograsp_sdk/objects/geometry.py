@@ -185,7 +185,11 @@ class ObjectGeometry:
         """An OBJ of convex parts (pybullet VHACD), cached next to the SDF."""
         import pybullet as p
 
-        folder = self.cache_path or Path(cache_dir() / "objects" / "uncached")
+        if self.cache_path is None and getattr(self, "_scratch", None) is None:
+            import tempfile  # uncached: a folder of this object's own (a shared one served stale parts)
+
+            self._scratch = Path(tempfile.mkdtemp(prefix="coto-vhacd-"))
+        folder = self.cache_path or self._scratch
         out = folder / "vhacd.obj"
         if out.is_file():
             return out

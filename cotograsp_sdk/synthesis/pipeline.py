@@ -52,6 +52,10 @@ FINAL_MAX_SELF_OVERLAP_M = 0.002
 class NoGraspFound(CotoError):
     exit_code = 3  # distinct from input errors (1)
 
+    def __init__(self, message: str, stats: "Stats | None" = None):
+        super().__init__(message)
+        self.stats = stats  # what was tried: pass counts and per-stage seconds
+
 
 @dataclass
 class Options:
@@ -149,7 +153,7 @@ class GraspSynthesizer:
                 f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {draws} "
                 f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
                 f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks}. "
-                "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check")
+                "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
         return {"grasps": found, "stats": stats, "preprocess_s": prep_s, "topology": topo.id}
 
     def _candidates(self, want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n, hp, hull_n, gen, stats):

@@ -26,6 +26,7 @@ __all__ = [
     "test_contract_named_poses_are_collision_free",
     "test_contract_self_collision_detects_overlap",
     "test_contract_small_workspace",
+    "test_contract_pybullet_named_poses_without_self_overlap",
 ]
 
 
@@ -103,3 +104,24 @@ def test_contract_small_workspace(hand):
     step = (p[1:] - p[:-1]).norm(dim=1).mean()
     rand = (p[torch.randperm(512, generator=torch.Generator().manual_seed(0))] - p).norm(dim=1).mean()
     assert step < 0.3 * rand
+
+
+def test_contract_pybullet_named_poses_without_self_overlap(hand):
+    """In PyBullet, with the SDK's collision filters (parent, grandparent, ignore pairs), the
+    named poses have no overlapping links: overlapping links make the simulated hand explode."""
+    from cotograsp_sdk.physics.protocol import PROTOCOLS
+    from cotograsp_sdk.physics.simulate import HandSimulator
+    from cotograsp_sdk.synthesis.pipeline import FINAL_MAX_SELF_OVERLAP_M
+    import pybullet as p
+
+    sim = HandSimulator(hand)
+    try:
+        sim._setup(PROTOCOLS["cotograsp"])
+        for name in ("open", "straight", "canonical"):
+            for i, v in zip(sim.joint_ids, hand.model.pose(name).numpy()):
+                p.resetJointState(sim.body, i, float(v), physicsClientId=sim.client)
+            p.performCollisionDetection(physicsClientId=sim.client)
+            overlap = max([-cp[8] for cp in p.getContactPoints(sim.body, sim.body, physicsClientId=sim.client)] + [0.0])
+            assert overlap <= FINAL_MAX_SELF_OVERLAP_M, f"pose {name!r}: links overlap by {overlap * 1000:.1f} mm in PyBullet"
+    finally:
+        sim.close()
