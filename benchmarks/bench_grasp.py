@@ -1,13 +1,16 @@
 """Grasp-synthesis benchmark over dev objects, per hand and topology (pre-physics).
 
-    .venv/bin/python benchmarks/bench_grasp.py [--hands allegro,shadow] [--objects 10] [--per 2]
-        [--out benchmarks/results/grasp.json]
+    .venv/bin/python benchmarks/bench_grasp.py --from-bench runs/dev25 [--out benchmarks/results/grasp.json]
+    .venv/bin/python benchmarks/bench_grasp.py --scaling-only [--out ...]
 
-Per topology: label-consistency pass rate (network samples), force-closure pass rate,
-grasps found / requested, pre-physics topology compliance (the recogniser on the
-optimised grasp, ties split), mean max penetration, time per grasp with the stage
-breakdown. Also: how time per grasp scales with --num on one object. Writes JSON and a
-Markdown table next to it; resumable (finished hand x topology rows are kept).
+Per topology, from the cells of a `coto bench` run (same synthesis, nothing recomputed):
+label-consistency pass rate (network samples), force-closure pass rate, final-check pass
+rate, grasps found / requested, pre-physics topology compliance (the recogniser on the
+optimised grasp, ties split) of found and of requested grasps, mean penetration figures,
+and seconds per found grasp with the stage breakdown. The time of searches that found
+nothing counts (divided by the grasps found), as a user waiting for them would see it.
+Then how time scales with --num on one object (measured here, one process, all cores).
+Writes JSON and a Markdown table next to it.
 """
 
 from __future__ import annotations
@@ -18,96 +21,112 @@ import os
 import platform
 import subprocess
 import time
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+#: Object and topology for the --num scaling measurement: a pair that finds grasps reliably
+#: (Allegro on the toy cylinder with M12 in the dev bench), so the figure is about speed.
+SCALING_CASE = ("allegro", "toy_cylinder", "M12")
+SCALING_NUMS = (1, 4, 16)
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--hands", default="allegro,shadow")
-    ap.add_argument("--objects", type=int, default=10)
-    ap.add_argument("--per", type=int, default=2)
-    ap.add_argument("--out", default="benchmarks/results/grasp.json")
-    args = ap.parse_args()
-    from cotograsp_sdk.errors import CotoError
+
+def rows_from_bench(folder: Path) -> dict:
+    agg: dict = defaultdict(lambda: defaultdict(float))
+    pens: dict = defaultdict(lambda: defaultdict(list))
+    for path in sorted((folder / "cells").glob("*/*/*.json")):
+        c = json.loads(path.read_text())
+        if c["status"] != "done":
+            continue
+        key = (c["spec"]["hand"], c["spec"]["topology"])
+        a, s = agg[key], c.get("synthesis", {})
+        a["cells"] += 1
+        a["requested"] += c["spec"]["per"]
+        a["found"] += s.get("found", 0)
+        for k in ("label_checks", "label_passed", "fc_checks", "fc_passed", "final_checks", "final_passed"):
+            a[k] += s.get(k, 0)
+        for k, v in s.get("timings_s", {}).items():
+            a["t_" + k] += v
+        for g in c["grasps"]:
+            tied = g["recognition"].get("tied") or []
+            a["tc_credit"] += (1.0 / len(tied)) if key[1] in tied else 0.0
+            for f in ("max_penetration_mm", "engine_penetration_mm"):
+                if f in g:
+                    pens[key][f].append(g[f])
+    rows = {}
+    for (hand, topo), a in sorted(agg.items(), key=lambda kv: (kv[0][0], int(kv[0][1][1:]))):
+        n = max(1.0, a["found"])
+        stages = {k[2:]: round(v / n, 4) for k, v in a.items() if k.startswith("t_")}
+        rows[f"{hand}/{topo}"] = {
+            "hand": hand, "topology": topo, "cells": int(a["cells"]), "found": int(a["found"]), "requested": int(a["requested"]),
+            "label_consistency_rate": round(a["label_passed"] / max(1, a["label_checks"]), 4),
+            "force_closure_rate": round(a["fc_passed"] / max(1, a["fc_checks"]), 4),
+            "final_check_rate": round(a["final_passed"] / max(1, a["final_checks"]), 4),
+            "tc_pre_physics_of_found": round(a["tc_credit"] / n, 4),
+            "tc_pre_physics_of_requested": round(a["tc_credit"] / max(1, a["requested"]), 4),
+            "mean_max_penetration_mm": _mean(pens[(hand, topo)]["max_penetration_mm"]),
+            "mean_engine_penetration_mm": _mean(pens[(hand, topo)]["engine_penetration_mm"]),
+            "seconds_per_found_grasp": round(sum(stages.values()), 3) if a["found"] else None,
+            "seconds_searched": round(sum(v for k, v in a.items() if k.startswith("t_")), 2),
+            "stage_seconds_per_found_grasp": stages,
+        }
+    return rows
+
+
+def _mean(v: list) -> float | None:
+    return round(float(np.mean(v)), 2) if v else None
+
+
+def scaling() -> list[dict]:
     from cotograsp_sdk.hand import load_hand
-    from cotograsp_sdk.io import atomic_write_json, atomic_write_text
     from cotograsp_sdk.objects.sets import object_set
     from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
 
+    hand_name, obj_name, topo = SCALING_CASE
+    obj = next(e for e in object_set("dev") if e.name == obj_name).load()
+    synth = GraspSynthesizer(load_hand(hand_name))
+    synth.run(obj, topo, num=1, seed=99)  # warm-up: caches, sub-workspace, PyBullet scene
+    out = []
+    for num in SCALING_NUMS:
+        t = time.perf_counter()
+        res = synth.run(obj, topo, num=num, seed=0)
+        total = time.perf_counter() - t - res["preprocess_s"]
+        out.append({"case": "/".join(SCALING_CASE), "num": num, "found": len(res["grasps"]), "seconds": round(total, 3),
+                    "seconds_per_grasp": round(total / max(1, len(res["grasps"])), 3)})
+        print(out[-1])
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--from-bench", help="a `coto bench` output folder")
+    ap.add_argument("--scaling-only", action="store_true")
+    ap.add_argument("--out", default="benchmarks/results/grasp.json")
+    args = ap.parse_args()
+    from cotograsp_sdk.io import atomic_write_json, atomic_write_text
+
     out = Path(args.out)
-    report = json.loads(out.read_text()) if out.is_file() else {"rows": {}}
-    refs = object_set("dev")[: args.objects]
-    objects = [r.load() for r in refs]
-    for name in args.hands.split(","):
-        hand = load_hand(name)
-        synth = GraspSynthesizer(hand)
-        for topo in synth.predictor.topologies.ids():
-            key = f"{name}/{topo}"
-            if key in report["rows"]:
-                continue
-            agg = {"requested": 0, "found": 0, "label_checks": 0, "label_passed": 0, "fc_checks": 0, "fc_passed": 0,
-                   "tc_credit": 0.0, "penetration_mm": [], "timings_s": {}, "grasp_seconds": 0.0, "errors": 0}
-            for i, obj in enumerate(objects):
-                agg["requested"] += args.per
-                t = time.perf_counter()
-                try:
-                    res = synth.run(obj, topo, num=args.per, seed=i)
-                except CotoError:
-                    agg["errors"] += 1
-                    continue
-                s = res["stats"]
-                agg["grasp_seconds"] += time.perf_counter() - t - res["preprocess_s"]
-                agg["found"] += len(res["grasps"])
-                for k in ("label_checks", "label_passed"):
-                    agg[k] += getattr(s, k)
-                agg["fc_checks"] += s.fc_checks
-                agg["fc_passed"] += s.fc_passed
-                for k, v in s.timings_s.items():
-                    agg["timings_s"][k] = agg["timings_s"].get(k, 0.0) + v
-                for g in res["grasps"]:
-                    rec = g["recognition"]
-                    agg["tc_credit"] += (1.0 / len(rec["tied"])) if topo in rec["tied"] else 0.0
-                    agg["penetration_mm"].append(g["max_penetration_mm"])
-            n = max(1, agg["found"])
-            row = {
-                "hand": name, "topology": topo, "objects": len(objects), "per": args.per,
-                "found": agg["found"], "requested": agg["requested"],
-                "label_consistency_rate": round(agg["label_passed"] / max(1, agg["label_checks"]), 4),
-                "force_closure_rate": round(agg["fc_passed"] / max(1, agg["fc_checks"]), 4),
-                "tc_pre_physics_of_found": round(agg["tc_credit"] / n, 4),
-                "tc_pre_physics_of_requested": round(agg["tc_credit"] / max(1, agg["requested"]), 4),
-                "mean_max_penetration_mm": round(float(np.mean(agg["penetration_mm"])), 2) if agg["penetration_mm"] else None,
-                "seconds_per_found_grasp": round(agg["grasp_seconds"] / n, 3),
-                "stage_seconds_per_found_grasp": {k: round(v / n, 4) for k, v in agg["timings_s"].items()},
-            }
-            report["rows"][key] = row
-            print(json.dumps(row))
-            atomic_write_json(out, report)
-    # Scaling with --num on the first object and the first hand's M3.
-    if "scaling" not in report:
-        hand = load_hand(args.hands.split(",")[0])
-        synth = GraspSynthesizer(hand)
-        scaling = []
-        for num in (1, 4, 16):
-            t = time.perf_counter()
-            res = synth.run(objects[0], "M3", num=num, seed=0)
-            total = time.perf_counter() - t - res["preprocess_s"]
-            scaling.append({"num": num, "found": len(res["grasps"]), "seconds": round(total, 3),
-                            "seconds_per_grasp": round(total / max(1, len(res["grasps"])), 3)})
-            print(scaling[-1])
-        report["scaling"] = scaling
+    report = json.loads(out.read_text()) if out.is_file() else {}
+    if args.from_bench:
+        bench = json.loads((Path(args.from_bench) / "results.json").read_text())
+        report["rows"] = rows_from_bench(Path(args.from_bench))
+        report["source"] = {"bench": args.from_bench, "objects_spec": bench.get("objects_spec"), "per": bench.get("per"),
+                            "commit": bench.get("commit"), "workers": "2 processes, 1 torch thread each"}
+    if args.scaling_only or args.from_bench:
+        report["scaling"] = scaling()
     report["machine"] = {"cpu_count": os.cpu_count(), "platform": platform.platform()}
     report["commit"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    report["objects"] = [r.name for r in refs]
     atomic_write_json(out, report)
-    lines = ["| hand | topology | found/req | label-check pass | force-closure pass | TC pre-physics (of found) | max pen. mm | s/grasp |",
-             "|---|---|---|---|---|---|---|---|"]
-    for row in report["rows"].values():
-        lines.append(f"| {row['hand']} | {row['topology']} | {row['found']}/{row['requested']} | {row['label_consistency_rate']:.2f} | "
-                     f"{row['force_closure_rate']:.2f} | {row['tc_pre_physics_of_found']:.2f} | {row['mean_max_penetration_mm']} | "
-                     f"{row['seconds_per_found_grasp']:.2f} |")
+    lines = ["| hand | topology | found/req | label-check pass | force-closure pass | final-check pass | TC pre-physics of found / of requested | pen. mm mesh / engine | s per found grasp |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for row in report.get("rows", {}).values():
+        spg = "-" if row["seconds_per_found_grasp"] is None else f"{row['seconds_per_found_grasp']:.2f}"
+        lines.append(f"| {row['hand']} | {row['topology']} | {row['found']}/{row['requested']} | {row['label_consistency_rate']:.3f} | "
+                     f"{row['force_closure_rate']:.3f} | {row['final_check_rate']:.2f} | {row['tc_pre_physics_of_found']:.2f} / "
+                     f"{row['tc_pre_physics_of_requested']:.2f} | {row['mean_max_penetration_mm']} / {row['mean_engine_penetration_mm']} | {spg} |")
+    lines += ["", "Scaling with --num (" + "/".join(SCALING_CASE) + "): " + ", ".join(
+        f"{s['num']}: {s['seconds']:.2f} s ({s['found']} found)" for s in report.get("scaling", []))]
     atomic_write_text(out.with_suffix(".md"), "\n".join(lines) + "\n")
 
 

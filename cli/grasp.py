@@ -19,6 +19,10 @@ from cotograsp_sdk.physics.protocol import PROTOCOLS
 from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, Options, grasp_record_header
 
 
+#: --num above this shows a progress bar (a handful of grasps finish before one would help).
+PROGRESS_BAR_FROM = 4
+
+
 def register(sub) -> None:
     p = sub.add_parser("grasp", help="synthesise grasps with a requested contact topology")
     p.add_argument("--hand", required=True)
@@ -65,7 +69,17 @@ def cmd_grasp(args) -> int:
                                                    refine_pose=not args.no_pose_refinement))
     synth.predictor.topologies.get(args.topology)  # unknown/unsupported topology fails before any work
     t0 = time.perf_counter()
-    result = synth.run(obj, args.topology, num=args.num, seed=args.seed)
+    bar = None
+    if args.num > PROGRESS_BAR_FROM:
+        from tqdm import tqdm
+
+        bar = tqdm(total=args.num, desc="grasps", unit="grasp", file=sys.stderr)
+    try:
+        result = synth.run(obj, args.topology, num=args.num, seed=args.seed,
+                           progress=(lambda found, num: bar.update(found - bar.n)) if bar else None)
+    finally:
+        if bar is not None:
+            bar.close()
     wall = time.perf_counter() - t0
     header = grasp_record_header(hand, obj, synth, args.seed, args.num, args.topology, result, wall)
     if args.sim:  # in this process: the hand and object are already loaded

@@ -116,6 +116,8 @@ class GraspSynthesizer:
                             f"(at least {MIN_OBJECT_EXTENT_M * 1000:.0f} mm); rescale it with --scale or --size")
 
     def run(self, obj: GraspObject, topology: str, num: int = 1, seed: int = 0, progress=None) -> dict:
+        """`num` grasps of `obj` with `topology` (or fewer when the pose budget runs out; none
+        raises NoGraspFound). progress: optional callable(found, num) after each batch."""
         hand, opt = self.hand, self.options
         topo = self.predictor.topologies.get(topology)
         self._check_size(obj)
@@ -143,10 +145,11 @@ class GraspSynthesizer:
                 break
             for g in self._optimise(accepted, topo, geo, obj, stats):
                 stats.final_checks += 1
-                ok = not opt.final_check or (g["checks"]["final_check"] and len(found) < num)
                 stats.final_passed += g["checks"]["final_check"]
-                if ok and len(found) < num:
+                if (g["checks"]["final_check"] or not opt.final_check) and len(found) < num:
                     found.append(g)
+            if progress is not None:
+                progress(len(found), num)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
