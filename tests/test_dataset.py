@@ -68,7 +68,7 @@ def test_other_parameters_need_a_new_folder(objects_dir, tmp_path):
 def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
-           "--topologies", "M3,M4,M21", "--per", "1", "--out", str(out), "--workers", "1"]
+           "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ}, start_new_session=True)
     deadline = time.time() + 240
     done_before = 0
@@ -89,7 +89,7 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and m["interrupted"] is True
         assert not any(st["status"] == "running" for st in m["tasks"].values())
-    res = run_dataset("allegro", str(objects_dir), "M3,M4,M21", 1, out, backend="local", workers=1, progress=False)
+    res = run_dataset("allegro", str(objects_dir), "M12,M20,M21", 1, out, backend="local", workers=1, progress=False)
     m2 = _check(out, 9)
     assert res["ran_now"] == 9 - len(done_at_kill)  # nothing finished is done twice
     for k in done_at_kill:
