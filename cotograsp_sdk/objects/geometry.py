@@ -97,6 +97,7 @@ class ObjectGeometry:
         self.sample_spacing_m = float(np.sqrt(area / len(pts))) if area else float(
             np.median(self._tree.query(self.samples[:2000], k=2)[0][:, 1]))
         self.cache_path = self._cache_folder() if use_cache else None
+        self._scratch: Path | None = None  # convex_decomposition()'s folder when uncached
         self.sdf = self._load_or_build_sdf()
 
     # -- cache ---------------------------------------------------------------------
@@ -105,18 +106,28 @@ class ObjectGeometry:
                           "pad": SDF_PADDING_M, "v": CACHE_VERSION}, sort_keys=True)
         return cache_dir() / "objects" / hashlib.sha256(key.encode()).hexdigest()[:16]
 
-    def _load_or_build_sdf(self) -> SDFGrid:
-        path = self.cache_path / "sdf.npz" if self.cache_path else None
+    def _cached_arrays(self, name: str, build) -> dict[str, np.ndarray]:
+        """Arrays stored as `name`.npz in this object's cache folder; build() -> dict makes them
+        on a miss (and when uncached)."""
+        path = self.cache_path / f"{name}.npz" if self.cache_path else None
         if path is not None and path.is_file():
-            d = np.load(path)
-            return SDFGrid(torch.from_numpy(d["values"]), torch.from_numpy(d["origin"]), float(d["spacing"]))
-        grid = self._build_sdf()
+            with np.load(path) as d:
+                return {k: d[k] for k in d.files}
+        arrays = build()
         if path is not None:
             def write(tmp: str) -> None:
                 with open(tmp, "wb") as f:
-                    np.savez(f, values=grid.values.numpy(), origin=grid.origin.numpy(), spacing=grid.spacing)
+                    np.savez(f, **arrays)
             atomic_write(path, write)
-        return grid
+        return arrays
+
+    def _load_or_build_sdf(self) -> SDFGrid:
+        def build() -> dict[str, np.ndarray]:
+            grid = self._build_sdf()
+            return {"values": grid.values.numpy(), "origin": grid.origin.numpy(), "spacing": np.asarray(grid.spacing)}
+
+        d = self._cached_arrays("sdf", build)
+        return SDFGrid(torch.from_numpy(d["values"]), torch.from_numpy(d["origin"]), float(d["spacing"]))
 
     def _build_sdf(self) -> SDFGrid:
         lo = self.samples.min(0) - SDF_PADDING_M
@@ -185,7 +196,7 @@ class ObjectGeometry:
         """An OBJ of convex parts (pybullet VHACD), cached next to the SDF."""
         import pybullet as p
 
-        if self.cache_path is None and getattr(self, "_scratch", None) is None:
+        if self.cache_path is None and self._scratch is None:
             import tempfile  # uncached: a folder of this object's own (a shared one served stale parts)
 
             self._scratch = Path(tempfile.mkdtemp(prefix="coto-vhacd-"))
@@ -240,21 +251,16 @@ class ObjectGeometry:
     def physics_depth_grid(self) -> SDFGrid:
         """physics_penetration() baked on the SDF's grid nodes (0 outside, depth inside), cached:
         a grid lookup per optimiser step instead of a test against every facet (100x faster)."""
-        path = self.cache_path / "physics_depth.npz" if self.cache_path else None
-        if path is not None and path.is_file():
-            d = np.load(path)
-            return SDFGrid(torch.from_numpy(d["values"]), self.sdf.origin, self.sdf.spacing)
-        R = self.resolution
-        axes = [self.sdf.origin[i] + self.sdf.spacing * torch.arange(R) for i in range(3)]
-        nodes = torch.stack(torch.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-        with torch.no_grad():
-            values = torch.cat([self.physics_penetration(c) for c in nodes.split(20_000)]).view(R, R, R)
-        if path is not None:
-            def write(tmp: str) -> None:
-                with open(tmp, "wb") as f:
-                    np.savez(f, values=values.numpy())
-            atomic_write(path, write)
-        return SDFGrid(values, self.sdf.origin, self.sdf.spacing)
+        def build() -> dict[str, np.ndarray]:
+            R = self.resolution
+            axes = [self.sdf.origin[i] + self.sdf.spacing * torch.arange(R) for i in range(3)]
+            nodes = torch.stack(torch.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+            with torch.no_grad():
+                values = torch.cat([self.physics_penetration(c) for c in nodes.split(20_000)]).view(R, R, R)
+            return {"values": values.numpy()}
+
+        return SDFGrid(torch.from_numpy(self._cached_arrays("physics_depth", build)["values"]), self.sdf.origin,
+                       self.sdf.spacing)
 
     def info(self) -> dict:
         return {

@@ -61,6 +61,7 @@ class HandSimulator:
         self.hand = hand
         self.client = p.connect(p.DIRECT)
         self.body = None
+        self._probe_objects: dict[str, int] | None = None  # static_overlaps' scene: convex-parts file -> body
 
     def close(self) -> None:
         p.disconnect(self.client)
@@ -119,7 +120,7 @@ class HandSimulator:
         handle) as a whole; the engine's convex-convex test does not, and overlapping links make
         the simulated hand explode. Keeps its own scene: do not mix with run()."""
         c = self.client
-        if self.body is None or getattr(self, "_probe_objects", None) is None:
+        if self._probe_objects is None:
             self._setup(PROTOCOLS["cotograsp"])
             self._probe_objects = {}
         key = str(geometry.convex_decomposition())
@@ -133,13 +134,21 @@ class HandSimulator:
         self_overlap = max([-cp[8] for cp in p.getContactPoints(self.body, self.body, physicsClientId=c)] + [0.0])
         return with_object, self_overlap
 
-    def _overlap(self, q: np.ndarray, obj: int) -> float:
-        """Deepest hand-object overlap (metres) with the joints set to q (no stepping)."""
+    def _link_overlaps(self, q: np.ndarray, obj: int) -> dict[int, float]:
+        """Deepest overlap (metres) of each overlapping hand link (pybullet index) with the object,
+        the joints set to q (no stepping)."""
         c = self.client
         for i, v in zip(self.joint_ids, q):
             p.resetJointState(self.body, i, float(v), physicsClientId=c)
         p.performCollisionDetection(physicsClientId=c)
-        return max([-cp[8] for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c)] + [0.0])
+        depth: dict[int, float] = {}
+        for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c):
+            depth[cp[3]] = max(depth.get(cp[3], 0.0), -cp[8])
+        return depth
+
+    def _overlap(self, q: np.ndarray, obj: int) -> float:
+        """Deepest hand-object overlap (metres) with the joints set to q (no stepping)."""
+        return max(self._link_overlaps(q, obj).values(), default=0.0)
 
     def _fingers(self) -> list[tuple[list[int], list[int]]]:
         """Per finger (a subtree hanging off the palm link): its pybullet link indices and the
@@ -157,16 +166,9 @@ class HandSimulator:
 
     def _pregrasp(self, q: np.ndarray, obj: int, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, float]:
         """Pre-grasp joints (see PREGRASP_OPENING) and the largest opening any finger needed."""
-        c = self.client
         q_open = self.hand.model.pose("open").numpy()
         candidates = [np.clip(q + (q_open - q) * a, lower, upper) for a in PREGRASP_OPENING]
-        depth = []  # per candidate: link -> deepest overlap (m)
-        for qa in candidates:
-            self._overlap(qa, obj)
-            d: dict[int, float] = {}
-            for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c):
-                d[cp[3]] = max(d.get(cp[3], 0.0), -cp[8])
-            depth.append(d)
+        depth = [self._link_overlaps(qa, obj) for qa in candidates]  # per candidate: link -> deepest overlap (m)
         q_pre, widest = candidates[0].copy(), PREGRASP_OPENING[0]
         for links, joints in self._fingers():
             per = [max([d.get(link, 0.0) for link in links] + [0.0]) for d in depth]
@@ -182,7 +184,7 @@ class HandSimulator:
             return SimResult(False, f"initial penetration {initial_penetration_m * 1000:.1f} mm > "
                                     f"{proto.max_initial_penetration_m * 1000:.0f} mm")
         c = self.client
-        self._probe_objects = None  # resetSimulation below removes the static_penetration scene
+        self._probe_objects = None  # resetSimulation below removes the static_overlaps scene
         self._setup(proto)
         lower, upper = self.hand.model.lower.numpy(), self.hand.model.upper.numpy()
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geometry.convex_decomposition()), physicsClientId=c)

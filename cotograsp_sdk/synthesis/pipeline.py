@@ -20,7 +20,7 @@ from cotograsp_sdk.network.evaluate import label_consistent, zone_set
 from cotograsp_sdk.network.inference import ContactPredictor
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
-from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
+from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_contacts, is_force_closure,
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
@@ -294,7 +294,7 @@ class GraspSynthesizer:
         its centre (the object-frame origin), solved for q by a few gradient steps."""
         hand = self.hand
         d = hand.spec.squeeze.distance_m
-        hp = hand.handprint.subset(4)
+        hp = hand.handprint.subset(HANDPRINT_STRIDE)
         with torch.no_grad():
             H = hp.at(hand.model, q)[..., :3]
             Ho = H @ T_op[:, :3, :3].transpose(1, 2) + T_op[:, None, :3, 3]
