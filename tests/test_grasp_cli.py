@@ -71,6 +71,7 @@ def test_no_grasp_found_has_its_own_exit_code(capsys, tmp_path, tiny_weights):
     code, _, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
                            "--resample-budget", "1", "--pose-budget", "1", "--out", str(tmp_path / "g.json"))
     assert code == 3 and "no M3 grasp of mug.obj found on allegro: 1 poses x 1 network samples" in err
+    assert "final contact check" in err and "--no-final-check" in err  # what was tried, and what to relax
     assert not (tmp_path / "g.json").exists()
 
 
