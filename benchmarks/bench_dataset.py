@@ -30,7 +30,7 @@ def main() -> None:
     for backend in ("local", "ray"):
         with tempfile.TemporaryDirectory() as d:
             t = time.perf_counter()
-            s = run_dataset(args.hand, "dev", args.topologies, args.per, Path(d), sim="cotograsp", backend=backend,
+            s = run_dataset(args.hand, "dev", args.topologies, args.per, Path(d), protocol="cotograsp", backend=backend,
                             workers=2, limit=args.objects, progress=False)
             wall = time.perf_counter() - t
             import json

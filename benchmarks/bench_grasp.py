@@ -6,7 +6,7 @@
 Per topology, from the cells of a `coto bench` run (same synthesis, nothing recomputed):
 label-consistency pass rate (network samples), force-closure pass rate, final-check pass
 rate, grasps found / requested, pre-physics topology compliance (the recogniser on the
-optimised grasp, ties split) of found and of requested grasps, mean penetration figures,
+optimised grasp, ties split: metrics/credit.py) of found and of requested grasps, mean penetration figures,
 and seconds per found grasp with the stage breakdown. The time of searches that found
 nothing counts (divided by the grasps found), as a user waiting for them would see it.
 Then how time scales with --num on one object (measured here, one process, all cores).
@@ -21,7 +21,6 @@ import os
 import platform
 import subprocess
 import time
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -33,42 +32,30 @@ SCALING_NUMS = (1, 4, 16)
 
 
 def rows_from_bench(folder: Path) -> dict:
-    agg: dict = defaultdict(lambda: defaultdict(float))
-    pens: dict = defaultdict(lambda: defaultdict(list))
-    for path in sorted((folder / "cells").glob("*/*/*.json")):
-        c = json.loads(path.read_text())
-        if c["status"] != "done":
-            continue
-        key = (c["spec"]["hand"], c["spec"]["topology"])
-        a, s = agg[key], c.get("synthesis", {})
-        a["cells"] += 1
-        a["requested"] += c["spec"]["per"]
-        a["found"] += s.get("found", 0)
-        for k in ("label_checks", "label_passed", "fc_checks", "fc_passed", "final_checks", "final_passed"):
-            a[k] += s.get(k, 0)
-        for k, v in s.get("timings_s", {}).items():
-            a["t_" + k] += v
-        for g in c["grasps"]:
-            tied = g["recognition"].get("tied") or []
-            a["tc_credit"] += (1.0 / len(tied)) if key[1] in tied else 0.0
-            for f in ("max_penetration_mm", "engine_penetration_mm"):
-                if f in g:
-                    pens[key][f].append(g[f])
+    """Per (hand, topology): the metrics module's definitions over that subset of cells."""
+    from cotograsp_sdk.engine.execute import OBJECT_FAILED
+    from cotograsp_sdk.engine.manifest import read_results
+    from cotograsp_sdk.metrics.cells import cell_from_result, group_by
+    from cotograsp_sdk.metrics.compliance import tc_before_physics
+    from cotograsp_sdk.metrics.stage_rates import pass_rates, stage_seconds_per_grasp
+
+    cells = [cell_from_result(r, str(folder)) for r in read_results(folder) if r["status"] != OBJECT_FAILED]
     rows = {}
-    for (hand, topo), a in sorted(agg.items(), key=lambda kv: (kv[0][0], int(kv[0][1][1:]))):
-        n = max(1.0, a["found"])
-        stages = {k[2:]: round(v / n, 4) for k, v in a.items() if k.startswith("t_")}
+    for (hand, topo), cs in sorted(group_by(cells, lambda c: (c.hand, c.topology)).items(),
+                                   key=lambda kv: (kv[0][0], int(kv[0][1][1:]))):
+        grasps = [g for c in cs for g in c.grasps]
+        rates = pass_rates(cs)
+        stages = {k: round(v, 4) for k, v in stage_seconds_per_grasp(cs).items()}
         rows[f"{hand}/{topo}"] = {
-            "hand": hand, "topology": topo, "cells": int(a["cells"]), "found": int(a["found"]), "requested": int(a["requested"]),
-            "label_consistency_rate": round(a["label_passed"] / max(1, a["label_checks"]), 4),
-            "force_closure_rate": round(a["fc_passed"] / max(1, a["fc_checks"]), 4),
-            "final_check_rate": round(a["final_passed"] / max(1, a["final_checks"]), 4),
-            "tc_pre_physics_of_found": round(a["tc_credit"] / n, 4),
-            "tc_pre_physics_of_requested": round(a["tc_credit"] / max(1, a["requested"]), 4),
-            "mean_max_penetration_mm": _mean(pens[(hand, topo)]["max_penetration_mm"]),
-            "mean_engine_penetration_mm": _mean(pens[(hand, topo)]["engine_penetration_mm"]),
-            "seconds_per_found_grasp": round(sum(stages.values()), 3) if a["found"] else None,
-            "seconds_searched": round(sum(v for k, v in a.items() if k.startswith("t_")), 2),
+            "hand": hand, "topology": topo, "cells": len(cs), "found": len(grasps), "requested": sum(c.requested for c in cs),
+            "label_consistency_rate": rates["label_check"], "force_closure_rate": rates["force_closure"],
+            "final_check_rate": rates["final_check"],
+            "tc_pre_physics_of_found": round(tc_before_physics(cs, "found"), 4),
+            "tc_pre_physics_of_requested": round(tc_before_physics(cs, "requested"), 4),
+            "mean_max_penetration_mm": _mean([g.max_penetration_mm for g in grasps]),
+            "mean_engine_penetration_mm": _mean([g.engine_penetration_mm for g in grasps if g.engine_penetration_mm is not None]),
+            "seconds_per_found_grasp": round(sum(stages.values()), 3) if grasps else None,
+            "seconds_searched": round(sum(sum(c.stats.timings_s.values()) for c in cs if c.stats), 2),
             "stage_seconds_per_found_grasp": stages,
         }
     return rows
@@ -91,9 +78,9 @@ def scaling() -> list[dict]:
     for num in SCALING_NUMS:
         t = time.perf_counter()
         res = synth.run(obj, topo, num=num, seed=0)
-        total = time.perf_counter() - t - res["preprocess_s"]
-        out.append({"case": "/".join(SCALING_CASE), "num": num, "found": len(res["grasps"]), "seconds": round(total, 3),
-                    "seconds_per_grasp": round(total / max(1, len(res["grasps"])), 3)})
+        total = time.perf_counter() - t - res.preprocess_s
+        out.append({"case": "/".join(SCALING_CASE), "num": num, "found": len(res.grasps), "seconds": round(total, 3),
+                    "seconds_per_grasp": round(total / max(1, len(res.grasps)), 3)})
         print(out[-1])
     return out
 
@@ -118,12 +105,13 @@ def main() -> None:
     report["machine"] = {"cpu_count": os.cpu_count(), "platform": platform.platform()}
     report["commit"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     atomic_write_json(out, report)
+    rate = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
     lines = ["| hand | topology | found/req | label-check pass | force-closure pass | final-check pass | TC pre-physics of found / of requested | pen. mm mesh / engine | s per found grasp |",
              "|---|---|---|---|---|---|---|---|---|"]
     for row in report.get("rows", {}).values():
         spg = "-" if row["seconds_per_found_grasp"] is None else f"{row['seconds_per_found_grasp']:.2f}"
-        lines.append(f"| {row['hand']} | {row['topology']} | {row['found']}/{row['requested']} | {row['label_consistency_rate']:.3f} | "
-                     f"{row['force_closure_rate']:.3f} | {row['final_check_rate']:.2f} | {row['tc_pre_physics_of_found']:.2f} / "
+        lines.append(f"| {row['hand']} | {row['topology']} | {row['found']}/{row['requested']} | {rate(row['label_consistency_rate'])} | "
+                     f"{rate(row['force_closure_rate'])} | {rate(row['final_check_rate'])} | {row['tc_pre_physics_of_found']:.2f} / "
                      f"{row['tc_pre_physics_of_requested']:.2f} | {row['mean_max_penetration_mm']} / {row['mean_engine_penetration_mm']} | {spg} |")
     lines += ["", "Scaling with --num (" + "/".join(SCALING_CASE) + "): " + ", ".join(
         f"{s['num']}: {s['seconds']:.2f} s ({s['found']} found)" for s in report.get("scaling", []))]

@@ -1,9 +1,67 @@
-"""Shared CLI plumbing: one error path, JSON output."""
+"""Shared CLI plumbing: uniform flags (read from the SDK's option models), JSON output, tables.
+
+This module and the command modules import only light SDK modules at start; torch, trimesh
+and PyBullet are imported inside the commands, so `coto --help` answers at once."""
 
 from __future__ import annotations
 
 import json
 import sys
+
+from cotograsp_sdk.physics.protocol import PROTOCOLS
+
+#: One-line help of each command (`coto --help` lists these without importing the commands).
+COMMAND_HELP = {
+    "dataset": "generate a grasp dataset: objects x topologies x N (local or Ray)",
+    "bench": "benchmark: synthesise, simulate and classify over an object set; report",
+    "simulate": "PyBullet physics check of the grasps in a grasp file",
+    "grasp": "synthesise grasps with a requested contact topology",
+    "objects": "object sets and object inspection",
+    "embodiment": "list, inspect, render, validate, add and remove hands",
+    "topology": "the contact-topology templates M1..M21, per hand",
+    "classify": "recognise the contact topology of each grasp in a grasp file",
+    "train": "train the contact network of a hand from its own surface (resumable)",
+}
+
+#: The default physics-check preset: `strict` (realistic friction and load) is the headline;
+#: `cotograsp` is kept for comparison with the paper.
+DEFAULT_PROTOCOL = "strict"
+
+
+def add_json_flag(p) -> None:
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON (docs/cli.md) instead of a table")
+
+
+def add_protocol_flag(p, several: bool = False, default: str = DEFAULT_PROTOCOL, help_suffix: str = "") -> None:
+    """`--protocol`: the one spelling wherever physics runs. several=True takes a comma list."""
+    names = ", ".join(sorted(PROTOCOLS))
+    if several:
+        p.add_argument("--protocol", default=default, type=_protocol_list,
+                       help=f"physics-check presets, a comma list of {names} (default: {default}){help_suffix}")
+    else:
+        p.add_argument("--protocol", default=default, choices=sorted(PROTOCOLS),
+                       help=f"physics-check preset (default: {default}){help_suffix}")
+
+
+def _protocol_list(text: str) -> tuple[str, ...]:
+    import argparse
+
+    names = tuple(x.strip() for x in text.split(",") if x.strip())
+    bad = [x for x in names if x not in PROTOCOLS]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(f"unknown protocol {', '.join(bad) or repr(text)}; valid: {', '.join(sorted(PROTOCOLS))}")
+    return names
+
+
+def option_help(model, field: str) -> str:
+    """A model field's description and default, for a flag's help text."""
+    info = model.model_fields[field]
+    default = info.default if not isinstance(info.default, tuple) else ",".join(info.default)
+    return f"{info.description} (default: {default})"
+
+
+def option_default(model, field: str):
+    return model.model_fields[field].default
 
 
 def print_json(data) -> None:

@@ -9,21 +9,22 @@ from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
 from cotograsp_sdk.onboarding import files_to_copy, validate
 from cotograsp_sdk.plugins.registry import get_registry, install_local, remove_local
-from cotograsp_sdk.taxonomy import zone_name
-from cotograsp_cli.common import print_json, table
+from cotograsp_sdk.kinematics.hand_model import joint_range
+from cotograsp_sdk.zones import zone_name
+from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
 
 
 def register(sub) -> None:
-    p = sub.add_parser("embodiment", help="list, inspect, render, validate, add and remove hands")
+    p = sub.add_parser("embodiment", help=COMMAND_HELP["embodiment"])
     s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
 
     q = s.add_parser("list", help="installed hands: name, DoF, zones, source, version")
-    q.add_argument("--json", action="store_true", help="machine-readable output")
+    add_json_flag(q)
     q.set_defaults(func=cmd_list)
 
     q = s.add_parser("show", help="joints with limits, zones with handprint counts, workspace, checkpoint")
     q.add_argument("name")
-    q.add_argument("--json", action="store_true", help="machine-readable output (stable keys, see docs/cli.md)")
+    add_json_flag(q)
     q.add_argument("--build-workspace", action="store_true", help="build the workspace if it is not cached (~1 min)")
     q.set_defaults(func=cmd_show)
 
@@ -36,10 +37,12 @@ def register(sub) -> None:
 
     q = s.add_parser("validate", help="check an embodiment YAML (schema, URDF, zones, palm direction)")
     q.add_argument("file")
+    add_json_flag(q)
     q.set_defaults(func=cmd_validate)
 
     q = s.add_parser("add", help="validate a YAML and register the hand in the local store")
     q.add_argument("file")
+    add_json_flag(q)
     q.set_defaults(func=cmd_add)
 
     q = s.add_parser("remove", help="unregister a locally added hand")
@@ -91,9 +94,8 @@ def show_data(name: str, build_workspace: bool = False) -> dict:
         "palm_link": emb.spec.palm_link,
         "palm_direction": emb.spec.palm_direction,
         "joints": [  # the URDF's own values (not their float32 copies)
-            {"name": j, "lower_rad": float(hand.model.urdf.joint_map[j].limit.lower),
-             "upper_rad": float(hand.model.urdf.joint_map[j].limit.upper)}
-            for j in emb.spec.joints
+            {"name": j, "lower_rad": float(lo), "upper_rad": float(hi)}
+            for j in emb.spec.joints for lo, hi in [joint_range(hand.model.urdf.joint_map[j])]
         ],
         "zones": [
             {"id": z, "name": zone_name(z), "handprint_points": int((hp.zone == z).sum())} for z in hp.zone_ids()
@@ -163,6 +165,9 @@ def cmd_validate(args) -> int:
     emb = load_embodiment(args.file)
     _, summary = validate(emb)
     files_to_copy(emb)
+    if args.json:
+        print_json({"file": args.file, "valid": True, **summary})
+        return 0
     zones = ", ".join(f"{z}:{n}" for z, n in summary["zones"].items())
     print(f"{args.file}: valid. hand {summary['name']!r}, {summary['dof']} joints, "
           f"{len(summary['zones'])} zones (handprint points per zone {zones})")
@@ -179,6 +184,9 @@ def cmd_add(args) -> int:
     validate(emb)
     target = install_local(emb, files_to_copy(emb))
     get_registry(refresh=True)
+    if args.json:
+        print_json({"name": emb.name, "folder": str(target)})
+        return 0
     print(f"added hand {emb.name!r} to the local store: {target}")
     return 0
 

@@ -5,21 +5,21 @@ from __future__ import annotations
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.objects.sets import SETS, object_set
-from cotograsp_cli.common import print_json, table
+from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
 
 
 def register(sub) -> None:
-    p = sub.add_parser("objects", help="object sets and object inspection")
+    p = sub.add_parser("objects", help=COMMAND_HELP["objects"])
     s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     q = s.add_parser("list", help="the named sets, or the objects of one set")
     q.add_argument("set", nargs="?")
-    q.add_argument("--json", action="store_true")
+    add_json_flag(q)
     q.set_defaults(func=cmd_list)
     q = s.add_parser("show", help="extents, watertightness, convexity, SDF grid, cache path of an object")
     q.add_argument("path", help="a mesh, object URDF or point cloud, or SET:NAME (e.g. dev:mug)")
     q.add_argument("--scale", type=float, help="multiply the file's coordinates by this")
     q.add_argument("--size", type=float, help="rescale so the largest extent is this many metres")
-    q.add_argument("--json", action="store_true")
+    add_json_flag(q)
     q.set_defaults(func=cmd_show)
 
 

@@ -4,37 +4,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from cotograsp_sdk.grasp_file import read_grasp_file, write_grasp_file
-from cotograsp_sdk.hand import load_hand
-from cotograsp_sdk.objects.loading import load_object
-from cotograsp_sdk.plugins.registry import get_registry
-from cotograsp_sdk.taxonomy import zone_name
-from cotograsp_sdk.topology.classify import CONTACT_SURFACE_SAMPLES, classify_grasp
-from cotograsp_sdk.topology.templates import HandTopologies
-from cotograsp_cli.common import print_json, table
+from cotograsp_sdk.zones import ZONE_IDS, zone_name
+from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
 
 
 def register(sub) -> None:
-    p = sub.add_parser("topology", help="the contact-topology templates M1..M21, per hand")
+    p = sub.add_parser("topology", help=COMMAND_HELP["topology"])
     s = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     q = s.add_parser("list", help="topologies (all, or those valid on --hand)")
     q.add_argument("--hand", help="restrict to the topologies valid on this hand")
-    q.add_argument("--json", action="store_true")
+    add_json_flag(q)
     q.set_defaults(func=cmd_list)
     q = s.add_parser("show", help="one topology's zones, optionally drawn on the hand")
     q.add_argument("topology", help="M3, m3 or a Feix number like F24")
     q.add_argument("--hand", required=True)
     q.add_argument("--render", metavar="PNG", help="draw the template's zones on the hand's handprint")
-    q.add_argument("--json", action="store_true")
+    add_json_flag(q)
     q.set_defaults(func=cmd_show)
 
-    c = sub.add_parser("classify", help="recognise the contact topology of each grasp in a grasp file")
+    c = sub.add_parser("classify", help=COMMAND_HELP["classify"])
     c.add_argument("grasps", help="grasp JSON (see docs/grasp_file.md)")
-    c.add_argument("--mode", choices=["euclidean", "aligned"], default="euclidean", help="contact test (default: within 5 mm)")
     c.add_argument("--out", help="write the grasp file back with a 'recognition' entry per grasp")
-    c.add_argument("--json", action="store_true")
+    add_json_flag(c)
     c.set_defaults(func=cmd_classify)
 
 
@@ -44,9 +35,11 @@ def _rows(topologies) -> list[dict]:
             for t in topologies]
 
 
-def _for_hand(name: str) -> HandTopologies:
-    emb = get_registry().get(name)
-    return HandTopologies(emb.spec.zone_ids(), hand_name=name)
+def _for_hand(name: str):
+    from cotograsp_sdk.plugins.registry import get_registry
+    from cotograsp_sdk.topology.templates import topologies_of
+
+    return topologies_of(get_registry().get(name))
 
 
 def cmd_list(args) -> int:
@@ -55,7 +48,9 @@ def cmd_list(args) -> int:
         rows = _rows(ht.valid)
         notes = [f"{k} equals {v} on {args.hand}" for k, v in ht.replaced.items()]
     else:
-        rows = _rows(HandTopologies(list(range(1, 23)), "the canonical hand").valid)
+        from cotograsp_sdk.topology.templates import HandTopologies
+
+        rows = _rows(HandTopologies(list(ZONE_IDS), "the canonical hand").valid)
         notes = []
     if args.json:
         print_json(rows)
@@ -77,6 +72,7 @@ def cmd_show(args) -> int:
         for z, n in zip(row["zones"], row["zone_names"]):
             print(f"  zone {z:2d}  {n}")
     if args.render:
+        from cotograsp_sdk.hand import load_hand
         from cotograsp_sdk.viz import render_handprint
 
         hand = load_hand(args.hand)
@@ -90,20 +86,25 @@ def cmd_show(args) -> int:
 
 
 def cmd_classify(args) -> int:
-    data = read_grasp_file(args.grasps)
-    hand = load_hand(data["hand"])
-    obj_path = Path(data["object"]["path"])
-    if not obj_path.is_absolute():
-        obj_path = Path(args.grasps).resolve().parent / obj_path
-    obj = load_object(obj_path, scale=data["object"].get("scale"))
-    samples = obj.surface_samples(CONTACT_SURFACE_SAMPLES)
+    from cotograsp_sdk.grasp_file import check_for_hand, read_grasp_file, write_grasp_file
+    from cotograsp_sdk.hand import load_hand
+    from cotograsp_sdk.objects.geometry import ObjectGeometry
+    from cotograsp_sdk.objects.loading import load_object
+    from cotograsp_sdk.physics.batch import object_path
+    from cotograsp_sdk.record import RecognitionRecord
+
+    grasp_file = read_grasp_file(args.grasps)
+    hand = load_hand(grasp_file.hand)
+    check_for_hand(grasp_file, hand, f"grasp file {args.grasps}")
+    obj = load_object(object_path(grasp_file, Path(args.grasps).resolve().parent), scale=grasp_file.object.scale)
+    geo = ObjectGeometry(obj)
     rows = []
-    for i, g in enumerate(data["grasps"]):
-        rec = classify_grasp(hand, obj, np.asarray(g["T_palm_object"]), g["joints"], args.mode, samples)
-        g["recognition"] = rec.to_dict()
-        rows.append({"index": i, "requested": g.get("requested_topology"), **rec.to_dict()})
+    for i, g in enumerate(grasp_file.grasps):
+        rec = hand.recognise(g.q(hand), g.T_palm_objectcentred(obj), geo).to_dict()
+        g.recognition = RecognitionRecord(**rec)
+        rows.append({"index": i, "requested": g.requested_topology, **rec})
     if args.out:
-        write_grasp_file(args.out, {k: v for k, v in data.items() if k not in ("format", "format_version")})
+        write_grasp_file(args.out, grasp_file)
     if args.json:
         print_json(rows)
     else:

@@ -1,10 +1,26 @@
-"""One exception family, so the CLI can turn any of them into a clear message and exit code."""
+"""One exception family, so the CLI can turn any of them into a clear message and exit code.
+
+Exit codes of `coto` (docs/cli.md; tested in tests/test_cli_docs.py):
+"""
+
+#: Success.
+EXIT_OK = 0
+#: Bad input: a file, field, flag value or name that is wrong; the message says what is valid.
+EXIT_BAD_INPUT = 1
+#: Usage error: an unknown flag or a missing required argument (argparse).
+EXIT_USAGE = 2
+#: The command ran, but no grasp was found within the budget.
+EXIT_NOTHING_FOUND = 3
+#: `coto bench` / `coto dataset` finished, but some units failed after their retries.
+EXIT_UNITS_FAILED = 4
+#: Interrupted by Ctrl-C (SIGINT); what finished is kept and a rerun resumes.
+EXIT_INTERRUPTED = 130
 
 
 class CotoError(Exception):
     """A user-facing error. `str(err)` is the whole message, remedy included."""
 
-    exit_code = 1
+    exit_code = EXIT_BAD_INPUT
 
 
 class SpecError(CotoError):

@@ -5,12 +5,19 @@
     hand.handprint    # N_H zone-labelled points    (handprint/)
     hand.collision    # self-collision test         (kinematics/)
     hand.workspace()  # canonical workspace, cached (handprint/)
+    hand.topologies   # the templates as they apply to this hand (topology/)
+    hand.recognise(q, T_palm_objectcentred, geometry)  # the one recogniser
+
+Everything per-hand that the pipeline, the CLI, the bench and the dataset need goes
+through this class: none of them builds a topology table or a contact test of its own.
 """
 
 from __future__ import annotations
 
 from functools import cached_property
 
+import numpy as np
+import torch
 import trimesh
 
 from cotograsp_sdk.embodiment.loading import Embodiment, load_embodiment
@@ -19,6 +26,8 @@ from cotograsp_sdk.handprint.workspace import Workspace, WorkspaceParams, load_o
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import SelfCollision, link_meshes
 from cotograsp_sdk.plugins.registry import get_embodiment
+from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching
+from cotograsp_sdk.topology.templates import HandTopologies, HandTopology, topologies_of
 
 
 class Hand:
@@ -47,6 +56,36 @@ class Hand:
     @cached_property
     def collision(self) -> SelfCollision:
         return SelfCollision(self.model, self.meshes)
+
+    @cached_property
+    def topologies(self) -> HandTopologies:
+        return topologies_of(self.embodiment)
+
+    def topology(self, name: str) -> HandTopology:
+        """`M3`, `m3` or `F24` on this hand; unknown or unsupported names list the valid ones."""
+        return self.topologies.get(name)
+
+    def handprint_at(self, q) -> torch.Tensor:
+        """Handprint points at joints q ((D,) or (B, D) radians, spec order): (B, N, 3) xyz, palm frame, metres."""
+        q = torch.as_tensor(np.asarray(q, dtype=np.float32) if not torch.is_tensor(q) else q, dtype=torch.float32)
+        with torch.no_grad():
+            return self.handprint.at(self.model, q.reshape(-1, self.model.dof))[..., :3]
+
+    def contacts(self, q, T_palm_objectcentred: np.ndarray, geometry) -> torch.Tensor:
+        """(N,) bool: which handprint points touch the object at joints q (D,), by the one
+        contact rule (topology/recognition.py `touching`: within CONTACT_DISTANCE_M of the
+        object's dense surface samples, or inside it). `geometry` is the object's ObjectGeometry;
+        `T_palm_objectcentred` (4, 4) places its centred frame in the palm frame."""
+        H = self.handprint_at(q)[0]
+        T_op = torch.tensor(np.linalg.inv(T_palm_objectcentred), dtype=torch.float32)
+        Ho = H @ T_op[:3, :3].T + T_op[:3, 3]
+        _, _, dist = geometry.nearest_surface(Ho)
+        return touching(dist, geometry.signed_distance(Ho))
+
+    def recognise(self, q, T_palm_objectcentred: np.ndarray, geometry) -> Recognition:
+        """The topology a grasp realises (asymmetric Tversky over the zones in contact)."""
+        touching = self.contacts(q, T_palm_objectcentred, geometry)
+        return recognise(observed_zones(self.handprint.zone, touching), self.topologies)
 
     def workspace(self, params: WorkspaceParams = WorkspaceParams()) -> Workspace:
         if params not in self._workspaces:

@@ -11,7 +11,7 @@ from pathlib import Path
 import torch
 
 from cotograsp_sdk.embodiment.loading import Embodiment
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.kinematics.collision_geometry import mesh_files

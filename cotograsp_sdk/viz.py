@@ -84,3 +84,16 @@ def render_grasp(path, title: str, hand_points: np.ndarray, zone: np.ndarray, ob
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+#: Object surface samples drawn in a grasp picture.
+RENDER_OBJECT_POINTS = 3000
+
+
+def render_record(path, title: str, hand, obj, record) -> None:
+    """A grasp record (record.py) of `obj`: the hand's handprint at its joints and the object's
+    surface, both in the palm frame."""
+    H = hand.handprint_at(record.q(hand))[0].numpy()
+    pts, _ = obj.surface_samples(RENDER_OBJECT_POINTS)
+    T = record.T_palm_objectcentred(obj)
+    render_grasp(path, title, H, hand.handprint.zone.numpy(), pts @ T[:3, :3].T + T[:3, 3])

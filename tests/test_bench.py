@@ -25,7 +25,7 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     code, stdout, err = run_cli(capsys, *args)
     assert code == 0, err
     res = json.loads((out / "results.json").read_text())
-    assert res["schema"] == "cotograsp-bench-results/1" and res["cells"] == 4 and res["per"] == 1
+    assert res["schema"] == "cotograsp-bench-results/2" and res["cells"] == 4 and res["per"] == 1
     s = res["summary"]["allegro"]
     assert s["objects_failed"] == ["broken"]  # recorded and skipped
     for key in ("SR_per_topology_avg", "TC", "H_SR", "H_TC", "coverage_after_filter", "SR_per_group", "SR_per_object"):
@@ -34,10 +34,10 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     assert set(s["stage_seconds_per_grasp"]) == {"pose_sampling", "network", "label_check", "force_closure", "optimisation",
                                                 "recognition"}
     assert 0 <= s["final_check_pass_rate"] <= 1
-    for cell in (out / "cells").glob("allegro/*/*.json"):  # work spent on a failed search still counts
+    for cell in (out / "units").glob("allegro/*/*.json"):  # work spent on a failed search still counts
         syn = json.loads(cell.read_text()).get("synthesis", {})
-        if syn.get("error", "").startswith("no "):
-            assert syn["label_checks"] > 0 and "timings_s" in syn
+        if (syn.get("error") or "").startswith("no "):
+            assert syn["stats"]["label_checks"] > 0 and "timings_s" in syn["stats"]
     report = (out / "report.md").read_text()
     assert "| allegro | cotograsp |" in report and (out / "allegro_sr_tc.png").is_file()
     code, _, err = run_cli(capsys, *args)
@@ -54,8 +54,9 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
 def test_bench_bad_input(capsys, tmp_path):
     code, _, err = run_cli(capsys, "bench", "--hand", "allegro")
     assert code == 1 and "--out DIR is required" in err
-    code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--protocol", "gentle", "--out", str(tmp_path))
-    assert code == 1 and "--protocol: unknown ['gentle']; valid: cotograsp, strict" in err
+    with pytest.raises(SystemExit) as exit_info:  # a usage error: argparse exits 2
+        run_cli(capsys, "bench", "--hand", "allegro", "--protocol", "gentle", "--out", str(tmp_path))
+    assert exit_info.value.code == 2 and "unknown protocol gentle; valid: cotograsp, strict" in capsys.readouterr().err
     code, _, err = run_cli(capsys, "bench", "--hand", "nohand", "--out", str(tmp_path))
     assert code == 1 and "unknown hand 'nohand'" in err
     code, _, err = run_cli(capsys, "bench", "--compare", str(tmp_path), str(tmp_path))

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import trimesh
@@ -28,10 +29,10 @@ def objects_dir(tmp_path_factory):
 
 def _check(out, n_tasks):
     m = json.loads((out / "manifest.json").read_text())
-    assert m["format"] == "cotograsp-dataset/1" and len(m["tasks"]) == n_tasks
-    assert all(st["status"] == "done" for st in m["tasks"].values()), m["tasks"]
-    for key, st in m["tasks"].items():
-        assert (out / "tasks" / f"{key}.json").is_file() and len(st["sha256"]) == 64
+    assert m["format"] == "cotograsp-run/1" and m["kind"] == "dataset" and len(m["units"]) == n_tasks
+    assert all(st["status"] == "done" for st in m["units"].values()), m["units"]
+    for key, st in m["units"].items():
+        assert (out / "units" / f"{key}.json").is_file() and len(st["sha256"]) == 64
     return m
 
 
@@ -40,18 +41,18 @@ def test_backend_runs_resumes_and_loads(backend, objects_dir, tmp_path):
     if backend == "ray":
         pytest.importorskip("ray")
     out = tmp_path / backend
-    s = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, sim="cotograsp", backend=backend, workers=2, progress=False)
+    s = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert s["tasks"] == 6 and s["done"] == 6 and s["failed"] == 0 and s["ran_now"] == 6
     m = _check(out, 6)
     assert m["last_run"]["backend"] == backend
-    again = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, sim="cotograsp", backend=backend, workers=2, progress=False)
+    again = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert again["ran_now"] == 0  # finished tasks are skipped
-    (out / "tasks" / "ball" / "M3.json").write_text("{}")  # a corrupted file fails its checksum: redone
-    third = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, sim="cotograsp", backend=backend, workers=2, progress=False)
+    (out / "units" / "allegro" / "ball" / "M3.json").write_text("{}")  # a corrupted file fails its checksum: redone
+    third = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert third["ran_now"] == 1
     ds = GraspDataset(out)
     a = ds.arrays()
-    assert len(a["joints"]) == s["grasps"] and a["joints"].shape[1] == 16 and a["T_palm_object"].shape[1:] == (4, 4)
+    assert len(a["joints"]) == s["grasps"] and a["joints"].shape[1] == 16 and a["T_palm_objectfile"].shape[1:] == (4, 4)
     assert set(a["requested"]) <= {"M3", "M21"}
     assert len(ds.torch()) == s["grasps"]
 
@@ -72,25 +73,76 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ}, start_new_session=True)
     deadline = time.time() + 240
     done_before = 0
+    m = None
     while time.time() < deadline:
         time.sleep(0.5)
         try:
             m = json.loads((out / "manifest.json").read_text())
         except (FileNotFoundError, json.JSONDecodeError):
             continue
-        done_before = sum(st["status"] == "done" for st in m["tasks"].values())
+        done_before = sum(st["status"] == "done" for st in m["units"].values())
         if done_before >= 2:
             break
     os.killpg(proc.pid, sig) if sig == signal.SIGKILL else proc.send_signal(sig)
     proc.wait(timeout=60)
     m = json.loads((out / "manifest.json").read_text())
-    done_at_kill = {k for k, st in m["tasks"].items() if st["status"] == "done"}
+    done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
     assert len(done_at_kill) >= 2
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and m["interrupted"] is True
-        assert not any(st["status"] == "running" for st in m["tasks"].values())
+        assert not any(st["status"] == "running" for st in m["units"].values())
     res = run_dataset("allegro", str(objects_dir), "M12,M20,M21", 1, out, backend="local", workers=1, progress=False)
     m2 = _check(out, 9)
     assert res["ran_now"] == 9 - len(done_at_kill)  # nothing finished is done twice
     for k in done_at_kill:
-        assert m2["tasks"][k]["attempts"] == m["tasks"][k]["attempts"]
+        assert m2["units"][k]["attempts"] == m["units"][k]["attempts"]
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # a zombie has exited
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_die_with_a_killed_parent(objects_dir, tmp_path):
+    """SIGKILL of the main process alone (not its group): its pool worker must stop too, and
+    write no unit file that no manifest records."""
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
+           "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        time.sleep(0.5)
+        try:
+            m = json.loads((out / "manifest.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            continue
+        if sum(st["status"] == "done" for st in m["units"].values()) >= 1:
+            break
+    workers = _children(proc.pid)
+    assert workers, "the dataset run has no worker process"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    files_at_kill = set(out.glob("units/*/*/*.json"))
+    deadline = time.time() + 10
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not any(_alive(w) for w in workers), "a worker outlived its parent"
+    time.sleep(1.0)
+    assert set(out.glob("units/*/*/*.json")) <= files_at_kill | set()  # nothing written after the parent died

@@ -31,28 +31,29 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
     out = tmp_path / "g.json"
     code, stdout, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "F24", "--weights", str(tiny_weights),
                                 "--no-label-check", "--no-force-closure", "--no-final-check", "--num", "2", "--seed", "3",
-                                "--out", str(out), "--render", str(tmp_path / "g.png"), "--sim")
+                                "--out", str(out), "--render", str(tmp_path / "g.png"), "--protocol", "cotograsp")
     assert code == 0, err
     data = json.loads(out.read_text())
     assert data["format"] == "cotograsp-grasps" and data["hand"] == "allegro" and data["requested_topology"] == "M3"
     assert data["seed"] == 3 and data["object"]["path"].endswith("mug.obj") and len(data["grasps"]) == 2
     g = data["grasps"][0]
-    for key in ("T_palm_object", "joints", "squeezed_joints", "pregrasp_joints", "T_palm_object_approach", "energy",
+    assert data["format_version"] == 2
+    for key in ("T_palm_objectfile", "joints", "squeezed_joints", "pregrasp_joints", "T_palm_objectfile_approach", "energy",
                 "checks", "resamples", "recognition", "max_penetration_mm", "engine_penetration_mm",
                 "engine_self_overlap_mm", "pose_refinement_m", "simulation"):
         assert key in g, key
     assert set(g["checks"]) == {"label_check", "force_closure", "final_check"}
     assert g["pose_refinement_m"] <= 0.02 + 1e-6  # energy.POSE_REFINE_MAX_M
-    sim = g["simulation"]["cotograsp"]  # --sim: the PyBullet check ran on each grasp
-    assert isinstance(sim["success"], bool) and sim["reason"] and "physics:" in stdout
-    assert data["stats"]["final_checks"] >= 2
+    sim = g["simulation"]["cotograsp"]  # --protocol: the PyBullet check ran on each grasp
+    assert isinstance(sim["success"], bool) and sim["reason"] and "physics (cotograsp):" in stdout
+    assert data["stats"]["final_checks"] >= 2 and data["options"]["final_check"] is False
     assert set(g["energy"]) == {"dist", "pen", "spen", "joint", "rep"}
     assert set(data["timings_s"]) >= {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
     hand = load_hand("allegro")
     q = np.array([g["joints"][j] for j in hand.spec.joints])
     assert (q >= hand.model.lower.numpy() - 1e-6).all() and (q <= hand.model.upper.numpy() + 1e-6).all()
     # The approach pose is the grasp pose with the palm 10 cm back along its normal.
-    d = np.asarray(g["T_palm_object_approach"])[:3, 3] - np.asarray(g["T_palm_object"])[:3, 3]
+    d = np.asarray(g["T_palm_objectfile_approach"])[:3, 3] - np.asarray(g["T_palm_objectfile"])[:3, 3]
     np.testing.assert_allclose(d, np.asarray(hand.spec.palm_direction) * 0.10, atol=1e-9)
     assert np.load(out.with_suffix(".npz"))["joints"].shape == (2, 16)
     assert (tmp_path / "g.png").read_bytes()[:4] == b"\x89PNG"

@@ -68,12 +68,12 @@ def test_presets_match_the_protocol_table():
 
 def test_simulate_command_adds_outcomes(capsys, tripod, tmp_path):
     hand, q, obj, geo, T, path = tripod
-    data = {"format": "cotograsp-grasps", "format_version": 1, "hand": "allegro", "object": {"path": str(path), "scale": 1.0},
-            "grasps": [{"requested_topology": "M4", "T_palm_object": T.tolist(), "joints": hand.model.joint_dict(q),
+    data = {"format": "cotograsp-grasps", "format_version": 2, "hand": "allegro", "object": {"path": str(path), "scale": 1.0},
+            "grasps": [{"requested_topology": "M4", "T_palm_objectfile": T.tolist(), "joints": hand.model.joint_dict(q),
                         "max_penetration_mm": 2.0}]}
     f = tmp_path / "g.json"
     f.write_text(json.dumps(data))
-    code, out, err = run_cli(capsys, "simulate", str(f), "--workers", "1")
+    code, out, err = run_cli(capsys, "simulate", str(f), "--workers", "1", "--protocol", "cotograsp")
     assert code == 0, err
     assert "1/1 grasps held under the cotograsp protocol" in out
     sim = json.loads(f.read_text())["grasps"][0]["simulation"]["cotograsp"]

@@ -13,7 +13,6 @@ from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.topology.templates import HandTopologies
 
 
 def _sphere_contacts(angles_deg, r=0.04):
@@ -58,7 +57,7 @@ def test_palm_free_pose_respects_the_yaml_constraints(hand_name, ball):
     ps = hand.spec.pose_sampling
     sampler = PoseSampler(hand, seed=0)
     surface = geo.surface_samples(1000)[0].numpy()
-    m3 = HandTopologies(hand.spec.zone_ids()).get("M3")
+    m3 = hand.topology("M3")
     for _ in range(5):
         T = sampler.sample(frozenset(m3.zones), None, None, surface)
         centre = T[:3, 3]
@@ -121,14 +120,14 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
     """With the shipped Allegro network on the bundled toy cylinder, every returned M12 grasp
     reads as M12 and overlaps the object and itself no deeper than the final check allows."""
     from cotograsp_sdk.objects.sets import object_set
-    from cotograsp_sdk.synthesis.pipeline import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M,
-                                                  GraspSynthesizer)
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
+    from cotograsp_sdk.tolerances import FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M
 
     obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
     result = GraspSynthesizer(load_hand("allegro")).run(obj, "M12", num=2, seed=0)
-    stats = result["stats"]
-    assert result["grasps"] and stats.final_checks >= len(result["grasps"])
-    for g in result["grasps"]:
-        assert g["checks"]["final_check"] and "M12" in g["recognition"]["tied"]
-        worst = max(g["max_penetration_mm"], g["physics_penetration_mm"], g["engine_penetration_mm"])
-        assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g["engine_self_overlap_mm"] <= FINAL_MAX_SELF_OVERLAP_M * 1000
+    stats = result.stats
+    assert result.grasps and stats.final_checks >= len(result.grasps)
+    for g in result.grasps:
+        assert g.checks.final_check and "M12" in g.recognition.tied
+        worst = max(g.max_penetration_mm, g.physics_penetration_mm, g.engine_penetration_mm)
+        assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000

@@ -1,4 +1,4 @@
-"""Templates, per-hand resolution, the Tversky recogniser and the topology metrics."""
+"""Templates, per-hand resolution, the one contact rule and the Tversky recogniser."""
 
 from __future__ import annotations
 
@@ -11,13 +11,14 @@ import trimesh
 
 from cotograsp_sdk.errors import SpecError, UnknownNameError
 from cotograsp_sdk.hand import load_hand
-from cotograsp_sdk.topology.metrics import confusion, normalised_entropy, topology_compliance
-from cotograsp_sdk.topology.recognition import (Recognition, contact_mask, observed_zones, recognise, tversky)
+from cotograsp_sdk.tolerances import CONTACT_DISTANCE_M
+from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching, tversky
 from cotograsp_sdk.topology.templates import HandTopologies, load_templates, templates_dir
+from cotograsp_sdk.zones import ZONE_IDS
 from helpers import run_cli
 from posed_grasps import CASES, posed_sphere
 
-ALL_ZONES = list(range(1, 23))
+ALL_ZONES = list(ZONE_IDS)
 
 
 @pytest.fixture(scope="module")
@@ -103,23 +104,24 @@ def test_real_tie_is_reported():
     assert rec.tied == ["M1", "M2"] and rec.score == pytest.approx(0.5)
 
 
-def test_metrics_tc_entropy_confusion():
-    r = lambda label, tied=None: Recognition(label, 1.0, tied if tied is not None else [label], {})
-    attempts = [("M3", r("M3")), ("M3", r("M12")), ("M12", r("M12")), ("M12", r("M3", ["M3", "M12"]))]
-    tc, per = topology_compliance(attempts)
-    assert per == {"M3": 0.5, "M12": 0.75} and tc == pytest.approx(0.625)
-    assert normalised_entropy({"M3": 1.0, "M12": 1.0}, 2) == pytest.approx(1.0)
-    assert normalised_entropy({"M3": 1.0, "M12": 0.0}, 2) == 0.0
-    assert confusion(attempts) == {"M3": {"M3": 1.0, "M12": 1.0}, "M12": {"M12": 1.5, "M3": 0.5}}
+def test_touching_is_the_contact_gate_or_inside():
+    d = torch.tensor([0.0, CONTACT_DISTANCE_M - 1e-4, CONTACT_DISTANCE_M + 1e-4, 0.02])
+    sdf = torch.tensor([0.001, 0.004, 0.006, -0.01])  # the last point is inside, far from the sampled surface
+    assert touching(d, sdf).tolist() == [True, True, False, True]
 
 
 # -- recognition on real geometry --------------------------------------------------------
-def _recognise_posed(hand, q, mesh, mode="euclidean"):
-    pts, face = trimesh.sample.sample_surface(mesh, 30_000, seed=0)
-    H = hand.handprint.at(hand.model, q[None])[0].detach()
-    touching = contact_mask(H[:, :3], torch.tensor(np.asarray(pts), dtype=torch.float32),
-                            torch.tensor(mesh.face_normals[face], dtype=torch.float32), mode)
-    return recognise(observed_zones(hand.handprint.zone, touching), HandTopologies(hand.spec.zone_ids(), hand.name))
+def _recognise_posed(hand, q, mesh):
+    """The recogniser on a mesh given in the palm frame: distances to dense surface samples,
+    inside by the mesh's own containment test (the rule Hand.contacts applies with an SDF)."""
+    from scipy.spatial import cKDTree
+
+    pts, _ = trimesh.sample.sample_surface(mesh, 30_000, seed=0)
+    H = hand.handprint_at(q)[0].numpy()
+    d, _ = cKDTree(np.asarray(pts)).query(H)
+    sdf = np.where(mesh.contains(H), -1.0, 1.0)
+    mask = touching(torch.tensor(d, dtype=torch.float32), torch.tensor(sdf, dtype=torch.float32))
+    return recognise(observed_zones(hand.handprint.zone, mask), hand.topologies)
 
 
 @pytest.mark.parametrize("hand_name,topology", [(h, m) for h, cases in CASES.items() for m in cases])
@@ -174,7 +176,7 @@ def test_classify_grasp_file(capsys, tmp_path, hands):
     sphere.export(tmp_path / "ball.stl")
     T = np.eye(4)
     T[:3, 3] = centre
-    grasps = {"format": "cotograsp-grasps", "format_version": 1, "hand": "shadow",
+    grasps = {"format": "cotograsp-grasps", "format_version": 1, "hand": "shadow",  # a version-1 file still reads
               "object": {"path": "ball.stl", "scale": 1.0},
               "grasps": [{"requested_topology": "M12", "T_palm_object": T.tolist(), "joints": hand.model.joint_dict(q)}]}
     (tmp_path / "g.json").write_text(json.dumps(grasps))

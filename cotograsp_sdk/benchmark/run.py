@@ -1,130 +1,114 @@
 """`coto bench`: hands x objects x topologies x N grasps -> simulate -> classify -> metrics.
 
-Resumable: every finished cell is a file; a rerun with --resume skips those. Cells run in
-a process pool (one PyBullet client and one network per worker)."""
+A planner and a reporter on top of the run engine (engine/): every cell is one work unit,
+run with timeouts, retries and checksum-verified resume; the metrics come from metrics/."""
 
 from __future__ import annotations
 
 import os
 import platform
 import subprocess
-import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-import numpy as np
-from tqdm import tqdm
-
 from cotograsp_sdk import __version__
-from cotograsp_sdk.benchmark.cells import CellSpec, load_cells, run_cell
-from cotograsp_sdk.benchmark.report import summarise, write_report
+from cotograsp_sdk.benchmark.report import write_report
+from cotograsp_sdk.engine.execute import OBJECT_FAILED
+from cotograsp_sdk.engine.manifest import read_results
+from cotograsp_sdk.engine.runner import DEFAULT_RETRIES, DEFAULT_UNIT_TIMEOUT_S, run_units
+from cotograsp_sdk.engine.unit import WorkUnit
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.io import atomic_write_json
-from cotograsp_sdk.objects.sets import resolve_objects
+from cotograsp_sdk.metrics.cells import cell_from_result
+from cotograsp_sdk.metrics.summary import summarise
+from cotograsp_sdk.objects.sets import local_path, portable_path, resolve_objects
 from cotograsp_sdk.plugins.registry import get_registry
-from cotograsp_sdk.topology.templates import HandTopologies
-from cotograsp_sdk.parallel import SPAWN
+from cotograsp_sdk.synthesis.options import ABLATIONS
+from cotograsp_sdk.topology.templates import default_templates, topologies_of
 
-ABLATIONS = ("none", "no-label-check", "no-force-closure", "no-network")
+RESULTS_SCHEMA = "cotograsp-bench-results/2"
 GALLERY_PER_OUTCOME = 3
 
 
 def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
-         ablation: str, seed: int) -> list[CellSpec]:
+         ablation: str, seed: int) -> list[WorkUnit]:
     if ablation not in ABLATIONS:
         raise CotoError(f"unknown ablation {ablation!r}; valid: {', '.join(ABLATIONS)}")
+    if per < 1:
+        raise CotoError(f"--per must be at least 1, got {per}")
     refs = resolve_objects(objects, limit)
     if not refs:
         raise CotoError(f"objects {objects!r}: no objects found")
-    cells = []
+    units = []
     reg = get_registry()
     for hand in hands:
-        ht = HandTopologies(reg.get(hand).spec.zone_ids(), hand)
+        ht = topologies_of(reg.get(hand))
         ids = ht.ids() if topologies == "all" else [ht.get(t).id for t in topologies.split(",")]
         for i, ref in enumerate(refs):
             for t in ids:
-                cells.append(CellSpec(hand, ref.name, str(ref.path), ref.scale, ref.target_size_m, t, per, protocols,
-                                      ablation, seed + i))
-    return cells
-
-
-def _limit_threads(threads: int) -> None:
-    import torch
-
-    torch.set_num_threads(threads)  # one core's share per worker: no oversubscription
-
-
-def _run_in_worker(spec: CellSpec, out: str) -> dict:
-    rec = run_cell(spec, Path(out))
-    return {"status": rec["status"], "found": len(rec["grasps"]), "wall_s": rec.get("wall_s", 0.0)}
+                units.append(WorkUnit(hand, ref.name, portable_path(ref.path), ref.scale, ref.target_size_m, t, per, seed + i,
+                                      protocols, ablation))
+    return units
 
 
 def run(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
         out: Path, resume: bool, ablation: str = "none", seed: int = 0, workers: int | None = None,
-        progress: bool = True) -> dict:
-    cells = plan(hands, objects, limit, topologies, per, protocols, ablation, seed)
-    existing = [c for c in cells if c.path(out).is_file()]
-    if existing and not resume:
-        raise CotoError(f"{out} already holds {len(existing)} finished cells; add --resume to continue it, or choose a new --out")
-    todo = [c for c in cells if not c.path(out).is_file()]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    t0 = time.perf_counter()
-    bar = tqdm(total=len(cells), initial=len(cells) - len(todo), desc="bench", unit="cell", disable=not progress)
-    if workers == 1:
-        for c in todo:
-            _run_in_worker(c, str(out))
-            bar.update()
-    else:
-        threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_limit_threads, initargs=(threads,)) as pool:
-            for f in as_completed([pool.submit(_run_in_worker, c, str(out)) for c in todo]):
-                f.result()
-                bar.update()
-    bar.close()
-    records = load_cells(out)
-    wanted = {str(c.path(out)) for c in cells}
-    records = [r for r in records if str(CellSpec(**{**r["spec"], "protocols": tuple(r["spec"]["protocols"])}).path(out)) in wanted]
-    summary = summarise(records, list(protocols))
+        progress: bool = True, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S) -> dict:
+    units = plan(hands, objects, limit, topologies, per, protocols, ablation, seed)
+    params = {"hands": hands, "objects": objects, "limit": limit, "topologies": topologies, "per": per,
+              "protocols": list(protocols), "ablation": ablation, "seed": seed}
+    run_summary = run_units(units, out, "bench", params, workers=workers, retries=retries, timeout_s=timeout_s,
+                            resume=resume, progress=progress, describe="bench")
+    results = read_results(out, units)
+    cells = [cell_from_result(r, f"{out}/{r['unit']['hand']}/{r['unit']['object_name']}/{r['unit']['topology']}")
+             for r in results if r["status"] != OBJECT_FAILED]
+    failures: dict = {}
+    for r in results:
+        if r["status"] == OBJECT_FAILED:
+            f = failures.setdefault(r["unit"]["hand"], {"cells_failed": 0, "objects_failed": []})
+            if r["unit"]["object_name"] not in f["objects_failed"]:
+                f["objects_failed"].append(r["unit"]["object_name"])
+    for u in units:
+        if run_summary.manifest.entry(u)["status"] == "failed":
+            failures.setdefault(u.hand, {"cells_failed": 0, "objects_failed": []})["cells_failed"] += 1
+    groups = {t.id: t.group for t in default_templates()}
+    summary = summarise(cells, list(protocols), groups, failures)
     meta = {
         "sdk_version": __version__, "objects_spec": objects, "limit": limit, "topologies": topologies, "per": per,
-        "protocols": list(protocols), "ablation": ablation, "seed": seed, "cells": len(cells),
-        "cells_run_now": len(todo), "wall_s_now": round(time.perf_counter() - t0, 1), "workers": workers,
+        "protocols": list(protocols), "ablation": ablation, "seed": seed, "cells": len(units),
+        "cells_run_now": run_summary.ran_now, "cells_failed": run_summary.failed,
+        "wall_s_now": round(run_summary.wall_s, 1), "workers": workers or os.cpu_count(),
         "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                  cwd=Path(__file__).parent).stdout.strip() or "unknown",
         "machine": f"{platform.platform()}, {os.cpu_count()} cores",
     }
-    _gallery(out, records, protocols[0])
-    results = {"schema": "cotograsp-bench-results/1", **meta, "summary": summary}
-    atomic_write_json(out / "results.json", results)
-    write_report(out, summary, meta, list(protocols), records)
-    return results
+    _gallery(out, cells, {(r["unit"]["hand"], r["unit"]["object_name"], r["unit"]["topology"]): r["unit"] for r in results},
+             protocols[0])
+    results_json = {"schema": RESULTS_SCHEMA, **meta, "summary": summary}
+    atomic_write_json(out / "results.json", results_json)
+    write_report(out, summary, meta, list(protocols), cells)
+    return results_json
 
 
-def _gallery(out: Path, records: list[dict], proto: str) -> None:
+def _gallery(out: Path, cells, unit_of: dict, proto: str) -> None:
+    """A few held and failed grasps, rendered (unit_of: (hand, object, topology) -> unit dict)."""
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.objects.loading import load_object
-    from cotograsp_sdk.viz import render_grasp
-    import torch
+    from cotograsp_sdk.viz import render_record
 
     chosen = {"held": [], "failed": []}
-    for r in records:
-        for g in r["grasps"]:
-            key = "held" if g.get("simulation", {}).get(proto, {}).get("success") else "failed"
+    for c in cells:
+        for g in c.grasps:
+            key = "held" if g.held(proto) else "failed"
             if len(chosen[key]) < GALLERY_PER_OUTCOME:
-                chosen[key].append((r, g))
+                chosen[key].append((c, g))
     hands = {}
     for key, items in chosen.items():
-        for i, (r, g) in enumerate(items):
+        for i, (c, g) in enumerate(items):
             path = out / "gallery" / f"{key}_{i}.png"
             if path.is_file():
                 continue
-            s = r["spec"]
-            hand = hands.setdefault(s["hand"], load_hand(s["hand"]))
-            obj = load_object(s["object_path"], scale=s["scale"], target_size_m=s["target_size_m"])
-            q = torch.tensor([[g["joints"][j] for j in hand.spec.joints]], dtype=torch.float32)
-            with torch.no_grad():
-                H = hand.handprint.at(hand.model, q)[0, :, :3].numpy()
-            pts, _ = obj.surface_samples(2000)
-            T = np.asarray(g["T_palm_object"]) @ obj.T_original_centred
-            render_grasp(path, f"{key} ({proto}): {s['hand']} {s['topology']} on {s['object_name']}, recognised "
-                         f"{g['recognition']['label']}", H, hand.handprint.zone.numpy(), pts @ T[:3, :3].T + T[:3, 3])
+            u = unit_of[(c.hand, c.object, c.topology)]
+            hand = hands.setdefault(c.hand, load_hand(c.hand))
+            obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
+            render_record(path, f"{key} ({proto}): {c.hand} {c.topology} on {c.object}, recognised "
+                          f"{g.recognition.label if g.recognition else '-'}", hand, obj, g)

@@ -21,9 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 SCHEMA_VERSION = 1
 
-#: Canonical zone ids (taxonomy.md): 1..7 palm, 8..19 fingers, 20..22 thumb.
-ZONE_IDS = range(1, 23)
-PALM_ZONE_IDS = frozenset(range(1, 8))
+from cotograsp_sdk.zones import NUM_ZONES
 
 #: How far from 1 the norm of a "unit" vector may be before it is refused.
 UNIT_VECTOR_TOLERANCE = 1e-3
@@ -70,7 +68,7 @@ class Facing(StrictModel):
 
 
 class Zone(StrictModel):
-    id: int = Field(ge=1, le=22, description="canonical zone id 1..22 (taxonomy.md)")
+    id: int = Field(ge=1, le=NUM_ZONES, description=f"canonical zone id 1..{NUM_ZONES} (docs/zones.md)")
     links: Annotated[list[str], Len(1)] = Field(description="links whose surface this zone covers")
     where: list[HalfSpace] = Field(default_factory=list, description="all must hold")
     facing: Facing | None = Field(None, description="grasping side; default: the palm direction")
@@ -85,13 +83,15 @@ class Poses(StrictModel):
 
 
 class EnergyWeights(StrictModel):
-    """Weights of the optimisation energy (method.md section 6.5); defaults are the paper's."""
+    """Weights of the optimisation energy (method.md section 6.5). The defaults are the ones
+    both shipped hands use: E_spen and E_rep at 1.0 (the paper: 0.01) measured better on the
+    dev bench (docs/results.md, issue 6), so a YAML-onboarded hand starts from them too."""
 
-    dist: float = Field(1.0, ge=0)
-    pen: float = Field(0.5, ge=0)
-    spen: float = Field(0.01, ge=0)
-    joint: float = Field(1.0, ge=0)
-    rep: float = Field(0.01, ge=0)
+    dist: float = Field(1.0, ge=0, allow_inf_nan=False)
+    pen: float = Field(0.5, ge=0, allow_inf_nan=False)
+    spen: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
+    joint: float = Field(1.0, ge=0, allow_inf_nan=False)
+    rep: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
 
 
 class SelfCollision(StrictModel):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import LinkSurface, link_meshes, sample_link_surfaces, transform_points

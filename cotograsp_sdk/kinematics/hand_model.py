@@ -7,6 +7,8 @@ palm frame.
 
 from __future__ import annotations
 
+import math
+
 from functools import cached_property
 
 import numpy as np
@@ -17,6 +19,21 @@ from torch import Tensor
 from cotograsp_sdk.embodiment.loading import Embodiment
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.kinematics.collision_geometry import parse_urdf
+
+
+#: Range given to a `continuous` joint whose URDF has no <limit> lower/upper (radians): one
+#: full turn, so FK, sampling and clamping stay defined.
+CONTINUOUS_JOINT_RANGE_RAD = (-math.pi, math.pi)
+
+
+def joint_range(joint) -> tuple[float, float]:
+    """(lower, upper) radians of a yourdfpy joint; continuous joints without bounds get a full turn."""
+    lim = joint.limit
+    if lim is None or lim.lower is None or lim.upper is None or (joint.type == "continuous" and lim.lower == lim.upper):
+        if joint.type == "continuous":
+            return CONTINUOUS_JOINT_RANGE_RAD
+        return (float(getattr(lim, "lower", 0.0) or 0.0), float(getattr(lim, "upper", 0.0) or 0.0))
+    return float(lim.lower), float(lim.upper)
 
 
 class HandModel:
@@ -43,9 +60,9 @@ class HandModel:
         self._fk_frames = self.chain.get_frame_indices(*self.link_names)
         lower, upper = [], []
         for j in self.spec.joints:
-            lim = self.urdf.joint_map[j].limit
-            lower.append(lim.lower)
-            upper.append(lim.upper)
+            lo, hi = joint_range(self.urdf.joint_map[j])
+            lower.append(lo)
+            upper.append(hi)
         #: (D,) joint limits in radians, spec joint order.
         self.lower = torch.tensor(lower, dtype=dtype, device=self.device)
         self.upper = torch.tensor(upper, dtype=dtype, device=self.device)
@@ -96,9 +113,9 @@ class HandModel:
             for pose_name in ("open", "straight", "canonical"):
                 pose = getattr(spec.poses, pose_name)
                 for j, v in pose.items():
-                    lim = self.urdf.joint_map[j].limit
-                    if lim is not None and not (lim.lower - 1e-6 <= v <= lim.upper + 1e-6):
-                        bad(("poses", pose_name, j), f"{v} rad is outside the joint limits [{lim.lower}, {lim.upper}]")
+                    lo, hi = joint_range(self.urdf.joint_map[j])
+                    if not (lo - 1e-6 <= v <= hi + 1e-6):
+                        bad(("poses", pose_name, j), f"{v} rad is outside the joint limits [{lo}, {hi}]")
         if problems:
             raise SpecError(str(emb.spec_path), problems)
 

@@ -52,7 +52,13 @@ def read_meta(weights: Path) -> dict:
     meta_path = weights.with_name(META_NAME)
     if not meta_path.is_file():
         raise CotoError(f"checkpoint {weights}: its record {meta_path.name} is missing next to it")
-    return json.loads(meta_path.read_text())
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise CotoError(f"checkpoint record {meta_path}: not valid JSON ({err}); re-copy it or retrain") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("config"), dict):
+        raise CotoError(f"checkpoint record {meta_path}: no \"config\" object; re-copy it or retrain")
+    return meta
 
 
 def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int | None = None) -> tuple[ContactTopologyNet, dict]:
@@ -64,7 +70,10 @@ def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int |
         raise CheckpointMismatchError(
             f"checkpoint {weights} was trained for hand {meta.get('hand')!r} (spec {meta.get('spec_hash')}), "
             f"not {hand_name!r} (spec {spec_hash}); retrain with `coto train --hand {hand_name}`")
-    cfg = NetworkConfig.from_dict(meta["config"])
+    try:
+        cfg = NetworkConfig.from_dict(meta["config"])
+    except (CotoError, TypeError) as err:
+        raise CotoError(f"checkpoint record {weights.with_name(META_NAME)}: {err}") from None
     if num_classes is not None and cfg.num_classes != num_classes:
         raise CheckpointMismatchError(f"checkpoint {weights} predicts {cfg.num_classes} classes, this SDK needs {num_classes}")
     model = ContactTopologyNet(cfg)

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
-from cotograsp_sdk.errors import UnknownNameError
+from cotograsp_sdk.errors import CotoError, UnknownNameError
+from cotograsp_sdk.zones import NUM_CLASSES, NUM_TEMPLATES
 
 
 @dataclass(frozen=True)
@@ -43,8 +44,8 @@ class NetworkConfig:
     global_latent: int = 128  # Z
     latent_hidden: int = 128
     latent_dim: int = 32  # psi
-    num_classes: int = 23  # 22 canonical zones + background (class = zone id)
-    num_topologies: int = 21  # template slots M1..M21 (embedding rows)
+    num_classes: int = NUM_CLASSES  # canonical zones + background (class = zone id)
+    num_topologies: int = NUM_TEMPLATES  # template slots M1..M21 (embedding rows)
     # Training
     batch_size: int = 16
     learning_rate: float = 3e-4
@@ -61,6 +62,12 @@ class NetworkConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "NetworkConfig":
+        from dataclasses import fields
+
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise CotoError(f"network config: unknown keys {unknown}; valid: {', '.join(sorted(known))}")
         kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
         return cls(**kw)
 

@@ -13,6 +13,7 @@ from cotograsp_sdk.handprint.workspace import sample_collision_free
 from cotograsp_sdk.network.config import NetworkConfig
 from cotograsp_sdk.ops.aligned_distance import aligned_distance
 from cotograsp_sdk.topology.templates import HandTopologies
+from cotograsp_sdk.zones import NUM_TEMPLATES
 
 #: Seeds offsets of the train and validation configuration streams.
 TRAIN_STREAM, VALIDATION_STREAM = 0, 1_000_003
@@ -24,8 +25,8 @@ def topology_index(template_number: int) -> int:
 
 
 def zone_masks(topologies: HandTopologies, num_classes: int) -> Tensor:
-    """(21, classes) bool: which classes each template slot activates on this hand."""
-    masks = torch.zeros(21, num_classes, dtype=torch.bool)
+    """(NUM_TEMPLATES, classes) bool: which classes each template slot activates on this hand."""
+    masks = torch.zeros(NUM_TEMPLATES, num_classes, dtype=torch.bool)
     for t in topologies.valid:
         masks[topology_index(t.template.number), sorted(t.zones)] = True
     return masks
@@ -58,7 +59,7 @@ class HandDataset:
 
     def __init__(self, hand: Hand, workspace: Tensor, cfg: NetworkConfig, num_train: int, num_val: int, seed: int = 0):
         self.hand, self.workspace, self.cfg = hand, workspace, cfg
-        self.topologies = HandTopologies(hand.spec.zone_ids(), hand.name)
+        self.topologies = hand.topologies
         self.masks = zone_masks(self.topologies, cfg.num_classes)
         self.valid_slots = torch.tensor([topology_index(t.template.number) for t in self.topologies.valid])
         g_train = torch.Generator().manual_seed(seed + TRAIN_STREAM)

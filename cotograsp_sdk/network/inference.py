@@ -19,9 +19,7 @@ from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.network.checkpoint import load_model, load_workspace
 from cotograsp_sdk.network.data import topology_index
-from cotograsp_sdk.topology.templates import HandTopologies
-
-NUM_CLASSES = 23
+from cotograsp_sdk.zones import NUM_CLASSES
 
 
 @dataclass
@@ -51,7 +49,7 @@ class ContactPredictor:
             WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
         if self.workspace.shape != (w["num_points"], 3):
             raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({w['num_points']}, 3)")
-        self.topologies = HandTopologies(hand.spec.zone_ids(), hand.name)
+        self.topologies = hand.topologies
         self.weights_path = path
         self.hand_classes = torch.zeros(NUM_CLASSES, dtype=torch.bool)
         self.hand_classes[[0, *hand.spec.zone_ids()]] = True

@@ -104,4 +104,30 @@ def resolve_objects(spec: str, limit: int | None = None) -> list[ObjectRef]:
             refs = [ObjectRef(p.stem, p)]
         else:
             raise CotoError(f"objects {spec!r}: not a set ({', '.join(SETS)}), a folder, a .txt list or a file")
+    if limit is not None and limit < 1:
+        raise CotoError(f"limit must be at least 1, got {limit}")
     return refs[:limit] if limit else refs
+
+
+#: Prefixes of portable object paths: results written on one machine name the SDK's own
+#: objects this way, not by the absolute path of that machine's pybullet wheel or cache.
+PORTABLE_ROOTS = {"pybullet_data:": pybullet_data_dir, "coto_cache:": cache_dir}
+
+
+def portable_path(path: str | Path) -> str:
+    """`pybullet_data:objects/mug.obj` for the SDK's own objects; any other path as given."""
+    p = Path(path)
+    for prefix, root in PORTABLE_ROOTS.items():
+        try:
+            return prefix + p.resolve().relative_to(root().resolve()).as_posix()
+        except ValueError:
+            continue
+    return str(path)
+
+
+def local_path(text: str) -> Path:
+    """The file a portable path names on this machine."""
+    for prefix, root in PORTABLE_ROOTS.items():
+        if text.startswith(prefix):
+            return root() / text[len(prefix):]
+    return Path(text)

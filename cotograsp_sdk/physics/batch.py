@@ -8,8 +8,15 @@ from pathlib import Path
 
 from cotograsp_sdk.physics.protocol import protocol
 from cotograsp_sdk.parallel import SPAWN
+from cotograsp_sdk.record import GraspFile, GraspRecord, SimulationRecord
 
 _WORKER: dict = {}
+
+
+def object_path(grasp_file: GraspFile, base: Path) -> Path:
+    """The file's object: absolute, or relative to the grasp file's folder `base`."""
+    p = Path(grasp_file.object.path)
+    return p if p.is_absolute() else base / p
 
 
 def _init(hand_name: str, obj_path: str, scale: float | None) -> None:
@@ -23,21 +30,18 @@ def _init(hand_name: str, obj_path: str, scale: float | None) -> None:
     _WORKER.update(hand=hand, obj=obj, geo=ObjectGeometry(obj), sim=HandSimulator(hand))
 
 
-def _simulate_one(args) -> dict:
+def _simulate_one(args) -> SimulationRecord:
     from cotograsp_sdk.physics.simulate import simulate_record
 
     grasp, proto_name = args
     return simulate_record(_WORKER["sim"], _WORKER["obj"], _WORKER["geo"], grasp, protocol(proto_name))
 
 
-def simulate_grasps(data: dict, base: Path, proto_name: str, workers: int | None = None) -> list[dict]:
-    obj_path = Path(data["object"]["path"])
-    if not obj_path.is_absolute():
-        obj_path = base / obj_path
+def simulate_grasps(grasp_file: GraspFile, base: Path, proto_name: str, workers: int | None = None) -> list[SimulationRecord]:
     protocol(proto_name)  # fail early on a bad name
-    workers = max(1, min(workers or os.cpu_count() or 1, len(data["grasps"])))
-    init = (data["hand"], str(obj_path), data["object"].get("scale"))
-    jobs = [(g, proto_name) for g in data["grasps"]]
+    workers = max(1, min(workers or os.cpu_count() or 1, len(grasp_file.grasps)))
+    init = (grasp_file.hand, str(object_path(grasp_file, base)), grasp_file.object.scale)
+    jobs: list[tuple[GraspRecord, str]] = [(g, proto_name) for g in grasp_file.grasps]
     if workers == 1:
         _init(*init)
         return [_simulate_one(j) for j in jobs]

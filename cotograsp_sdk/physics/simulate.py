@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
+from cotograsp_sdk.record import GraspRecord, SimulationRecord
 
 #: Pre-grasp: each finger opened along the way from the grasp q to the hand's `open` pose,
 #: by the first of these fractions (0 = the grasp itself, 1 = fully open) at which PyBullet
@@ -261,13 +262,11 @@ def _angle_deg(q0, q1) -> float:
     return math.degrees(2 * math.acos(min(1.0, dot)))
 
 
-def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: dict, proto: Protocol) -> dict:
-    """Simulate one grasp record (docs/grasp_file.md) of `obj`; returns SimResult.to_dict().
+def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: GraspRecord, proto: Protocol) -> SimulationRecord:
+    """Simulate one grasp record of `obj` under `proto`.
 
-    Uses the record's joints, squeezed joints (the joints when absent), T_palm_object in the
-    object's file frame and max_penetration_mm (for the initial-penetration gate)."""
-    joints = sim.hand.spec.joints
-    q = np.array([grasp["joints"][j] for j in joints])
-    qs = np.array([grasp.get("squeezed_joints", grasp["joints"])[j] for j in joints])
-    T = np.asarray(grasp["T_palm_object"]) @ obj.T_original_centred  # centred frame -> palm
-    return sim.run(q, qs, T, geometry, proto, grasp.get("max_penetration_mm", 0.0) / 1000.0).to_dict()
+    Uses the record's joints, squeezed joints (the joints when absent), its pose and
+    max_penetration_mm (for the initial-penetration gate)."""
+    q, qs = grasp.q(sim.hand), grasp.q(sim.hand, "squeezed_joints")
+    result = sim.run(q, qs, grasp.T_palm_objectcentred(obj), geometry, proto, grasp.max_penetration_mm / 1000.0)
+    return SimulationRecord(**result.to_dict())

@@ -20,10 +20,8 @@ from torch import Tensor
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
 
-#: Repulsion margin of inactive hand points from the object: the recogniser's 5 mm contact
-#: gate plus 2 mm, so that an inactive zone the optimiser pushed back does not read as touching.
-REPULSION_MARGIN_M = 0.007
 #: Adam steps: joints (authors' code: 0.05 rad), pose translation (m) and rotation (rad).
 OPT_LEARNING_RATE = 0.05
 POSE_LEARNING_RATE_M = 0.002
@@ -94,7 +92,7 @@ class GraspEnergy:
 
     def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
               late: bool) -> dict[str, Tensor]:
-        """q (B, D) rad; T_palm_object (B, 4, 4) object centred frame -> palm; active_zones (B, 23) bool.
+        """q (B, D) rad; T_palm_object (B, 4, 4) object centred frame -> palm; active_zones (B, NUM_CLASSES) bool.
         Returns (B,) per term."""
         hand = self.hand
         T = hand.model.link_transforms(q)

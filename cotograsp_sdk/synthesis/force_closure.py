@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from cotograsp_sdk.tolerances import DISTINCT_CONTACT_M
+
 #: Coulomb friction coefficient of the check (paper: 0.3).
 FRICTION_MU = 0.3
 #: Edges of the linearised friction cone (paper: 8).
@@ -43,9 +45,6 @@ def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.
     return np.asarray(out)
 
 
-#: Point contacts closer than this count as one (metres): two coincident contacts cannot
-#: add the torque a third, separate contact gives.
-DISTINCT_CONTACT_M = 0.005
 
 
 def distinct_contacts(points: np.ndarray) -> int:

@@ -3,33 +3,39 @@ force closure -> energy optimisation -> execution aids -> recognised topology.
 
     synth = GraspSynthesizer(load_hand("allegro"))
     result = synth.run(load_object("mug.obj"), "M3", num=4, seed=0)
+    result.grasps   # list[GraspRecord] (record.py)
+
+Frames: inside this module poses are T_palm_objectcentred (the object's centred frame, which
+ObjectGeometry works in); records store T_palm_objectfile.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from cotograsp_sdk import __version__
-from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.errors import EXIT_NOTHING_FOUND, CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.network.evaluate import label_consistent, zone_set
 from cotograsp_sdk.network.inference import ContactPredictor
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
+from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, ObjectRef, RecognitionRecord
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_contacts, is_force_closure,
                                                    project_zone_barycentres)
+from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.topology.recognition import CONTACT_DISTANCE_M, observed_zones, recognise
+from cotograsp_sdk.synthesis.stats import Stats
+from cotograsp_sdk.tolerances import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M, SQUEEZE_CONTACT_M,
+                                      SQUEEZE_LEARNING_RATE_RAD, SQUEEZE_STEPS)
+from cotograsp_sdk.zones import NUM_CLASSES
 
-#: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
-DEFAULT_RESAMPLE_BUDGET = 20
-#: Poses tried per requested grasp before the run gives up on it.
-DEFAULT_POSE_BUDGET = 10
+Options = SynthesisOptions  # the short name the Python API has always used
 #: Object surface points given to the network and to the pose sampler.
 OBJECT_CLOUD_POINTS = 4000
 #: Hull samples for palm-topology approach poses.
@@ -38,19 +44,13 @@ HULL_SAMPLES = 2000
 MAX_SIZE_FRACTION_OF_WORKSPACE = 1.5
 #: Smallest object extent a hand can grasp (metres).
 MIN_OBJECT_EXTENT_M = 0.01
-#: Final check: deepest hand point inside the object (metres). Half the physics check's 1 cm
-#: initial-penetration gate; deeper grasps made PyBullet report > 500 N contact forces.
-FINAL_MAX_PENETRATION_M = 0.005
 #: Candidates that passed the label and force-closure checks, optimised per grasp still
 #: wanted: the final check rejects some, and one batched optimisation is cheaper than rounds.
 CANDIDATES_PER_GRASP = 3
-#: Final check: deepest overlap between the hand's own links, as PyBullet sees it (metres).
-#: Overlapping links make the simulated hand explode (joint speeds at pybullet's clamp in one step).
-FINAL_MAX_SELF_OVERLAP_M = 0.002
 
 
 class NoGraspFound(CotoError):
-    exit_code = 3  # distinct from input errors (1)
+    exit_code = EXIT_NOTHING_FOUND
 
     def __init__(self, message: str, stats: "Stats | None" = None):
         super().__init__(message)
@@ -58,35 +58,24 @@ class NoGraspFound(CotoError):
 
 
 @dataclass
-class Options:
-    label_check: bool = True
-    force_closure: bool = True
-    resample_budget: int = DEFAULT_RESAMPLE_BUDGET
-    pose_budget: int = DEFAULT_POSE_BUDGET
-    starts: tuple[str, ...] = ("canonical", "open")  # initial joint configurations, best kept
-    use_network: bool = True  # False: ablation baseline, template zones projected onto the object
-    refine_pose: bool = True  # let the optimiser move the object a little (energy.POSE_REFINE_MAX_*)
-    final_check: bool = True  # keep only optimised grasps that read as the requested topology, shallow
+class SynthesisResult:
+    grasps: list[GraspRecord]
+    stats: Stats
+    preprocess_s: float  # object geometry and samples, before the first pose
+    topology: str  # the resolved id ("F24" -> "M…")
 
-
-@dataclass
-class Stats:
-    timings_s: dict = field(default_factory=lambda: {k: 0.0 for k in
-                            ("pose_sampling", "network", "label_check", "force_closure", "optimisation", "recognition")})
-    label_checks: int = 0
-    label_passed: int = 0
-    fc_checks: int = 0
-    fc_passed: int = 0
-    final_checks: int = 0
-    final_passed: int = 0
-    poses: int = 0
+    @property
+    def seconds_per_grasp(self) -> float:
+        """Synthesis seconds (preprocessing excluded) per grasp found."""
+        return sum(self.stats.timings_s.values()) / max(1, len(self.grasps))
 
 
 class GraspSynthesizer:
-    def __init__(self, hand: Hand, weights=None, options: Options | None = None):
+    def __init__(self, hand: Hand, weights=None, options: SynthesisOptions | None = None):
         self.hand = hand
-        self.predictor = ContactPredictor(hand, weights)
-        self.options = options or Options()
+        self.options = options or SynthesisOptions()
+        # The no-network baseline needs no checkpoint.
+        self.predictor = ContactPredictor(hand, weights) if self.options.use_network else None
         self._sampler: PoseSampler | None = None
         self._probe = None  # PyBullet scene for the final check's penetration test
         with torch.no_grad():
@@ -115,17 +104,23 @@ class GraspSynthesizer:
             raise CotoError(f"object {obj.path} is {size * 1000:.1f} mm across, too small for hand {self.hand.name!r} "
                             f"(at least {MIN_OBJECT_EXTENT_M * 1000:.0f} mm); rescale it with --scale or --size")
 
-    def run(self, obj: GraspObject, topology: str, num: int = 1, seed: int = 0, progress=None) -> dict:
+    def run(self, obj: GraspObject, topology: str, num: int = 1, seed: int = 0, progress=None,
+            geometry: ObjectGeometry | None = None) -> SynthesisResult:
         """`num` grasps of `obj` with `topology` (or fewer when the pose budget runs out; none
-        raises NoGraspFound). progress: optional callable(found, num) after each batch."""
+        raises NoGraspFound). progress: optional callable(found, num) after each batch.
+        geometry: the object's ObjectGeometry when the caller has built it already."""
         hand, opt = self.hand, self.options
-        topo = self.predictor.topologies.get(topology)
+        topo = hand.topology(topology)
+        if num < 1:
+            raise CotoError(f"num must be at least 1, got {num}")
+        if seed < 0:
+            raise CotoError(f"seed must be >= 0, got {seed}")
         self._check_size(obj)
         torch.manual_seed(seed)
         gen = torch.Generator().manual_seed(seed)
         stats = Stats()
         t = time.perf_counter()
-        geo = ObjectGeometry(obj)
+        geo = geometry if geometry is not None else ObjectGeometry(obj)
         cloud_p, cloud_n = geo.surface_samples(OBJECT_CLOUD_POINTS, seed=seed)
         hull = geo.hull
         hp, hf = hull.sample(HULL_SAMPLES, return_index=True)
@@ -135,7 +130,7 @@ class GraspSynthesizer:
         sampler = self._sampler
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
-        found: list[dict] = []
+        found: list[GraspRecord] = []
         attempts_left = num * opt.pose_budget
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
@@ -145,8 +140,8 @@ class GraspSynthesizer:
                 break
             for g in self._optimise(accepted, topo, geo, obj, stats):
                 stats.final_checks += 1
-                stats.final_passed += g["checks"]["final_check"]
-                if (g["checks"]["final_check"] or not opt.final_check) and len(found) < num:
+                stats.final_passed += g.checks.final_check
+                if (g.checks.final_check or not opt.final_check) and len(found) < num:
                     found.append(g)
             if progress is not None:
                 progress(len(found), num)
@@ -157,7 +152,7 @@ class GraspSynthesizer:
                 f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
                 f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks}. "
                 "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
-        return {"grasps": found, "stats": stats, "preprocess_s": prep_s, "topology": topo.id}
+        return SynthesisResult(found, stats, prep_s, topo.id)
 
     def _candidates(self, want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n, hp, hull_n, gen, stats):
         """Sample poses and network contacts until `want` pass the label and force-closure checks
@@ -202,7 +197,7 @@ class GraspSynthesizer:
                 stats.timings_s["force_closure"] += time.perf_counter() - t
                 if (opt.force_closure and not fc) or not targets:
                     continue
-                accepted.append({"T_palm_object": T_po, "targets": targets, "resamples": s,
+                accepted.append({"T_palm_objectcentred": T_po, "targets": targets, "resamples": s,
                                  "label_check": bool(ok), "force_closure": fc, "predicted_zones": sorted(zones)})
                 break
         return accepted, attempts_left
@@ -232,9 +227,9 @@ class GraspSynthesizer:
         energy = GraspEnergy(hand, geo)
         S = len(opt.starts)
         B = len(accepted)
-        T_po = torch.tensor(np.stack([a["T_palm_object"] for a in accepted]), dtype=torch.float32)
+        T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])
-        active = torch.zeros(B, 23, dtype=torch.bool)
+        active = torch.zeros(B, NUM_CLASSES, dtype=torch.bool)
         active[:, sorted(topo.zones)] = True
         q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in opt.starts])  # starts stacked along the batch
         q, T_refined, terms, iters = energy.optimise(q0, T_po.repeat(S, 1, 1), targets.repeat(S), active.repeat(S, 1),
@@ -249,36 +244,36 @@ class GraspSynthesizer:
         t = time.perf_counter()
         out = []
         for b, a in enumerate(accepted):
-            T_b = T_best[b].double().numpy()
+            T_b = T_best[b].double().numpy()  # T_palm_objectcentred after refinement
             rec, pen, phys_pen = self._recognise(q_best[b], T_b, geo)
-            T_file = T_b @ np.linalg.inv(obj.T_original_centred)
+            T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
             engine_pen, engine_self = self._engine_overlaps(q_best[b].numpy(), T_b, geo)
-            final_ok = (topo.id in (rec.tied or []) and max(pen, phys_pen, engine_pen) <= FINAL_MAX_PENETRATION_M
+            final_ok = (topo.id in rec.tied and max(pen, phys_pen, engine_pen) <= FINAL_MAX_PENETRATION_M
                         and engine_self <= FINAL_MAX_SELF_OVERLAP_M)
-            out.append({
-                "requested_topology": topo.id,
-                "T_palm_object": T_file.tolist(),
-                "joints": hand.model.joint_dict(q_best[b].numpy()),
-                "squeezed_joints": hand.model.joint_dict(q_squeeze[b].numpy()),
-                "pregrasp_joints": hand.model.joint_dict(hand.model.pose("open").numpy()),
-                # The palm 10 cm back along its normal: objects appear shifted along +palm_direction.
-                "T_palm_object_approach": (approach @ T_file).tolist(),
-                "pose_refinement_m": float(np.linalg.norm(T_b[:3, 3] - a["T_palm_object"][:3, 3])),
-                "energy": {k: float(v[b]) for k, v in best_terms.items()},
-                "energy_total": float(energy.total({k: v[b:b + 1] for k, v in best_terms.items()})),
-                "start": opt.starts[int(best[b])],
-                "optimiser_iterations": iters,
-                "checks": {"label_check": a["label_check"], "force_closure": a["force_closure"], "final_check": bool(final_ok)},
-                "predicted_zones": a["predicted_zones"],
-                "resamples": a["resamples"],
-                "recognition": rec.to_dict(),
-                "max_penetration_mm": round(pen * 1000, 3),
-                "physics_penetration_mm": round(phys_pen * 1000, 3),  # handprint into the convex parts PyBullet uses
-                "engine_penetration_mm": round(engine_pen * 1000, 3),  # PyBullet's own deepest overlap at the joints
-                "engine_self_overlap_mm": round(engine_self * 1000, 3),  # and between the hand's own links
-            })
+            out.append(GraspRecord(
+                requested_topology=topo.id,
+                T_palm_objectfile=T_file.tolist(),
+                joints=hand.model.joint_dict(q_best[b].numpy()),
+                squeezed_joints=hand.model.joint_dict(q_squeeze[b].numpy()),
+                pregrasp_joints=hand.model.joint_dict(hand.model.pose("open").numpy()),
+                # The palm backed off along its normal: objects appear shifted along +palm_direction.
+                T_palm_objectfile_approach=(approach @ T_file).tolist(),
+                pose_refinement_m=float(np.linalg.norm(T_b[:3, 3] - a["T_palm_objectcentred"][:3, 3])),
+                energy={k: float(v[b]) for k, v in best_terms.items()},
+                energy_total=float(energy.total({k: v[b:b + 1] for k, v in best_terms.items()})),
+                start=opt.starts[int(best[b])],
+                optimiser_iterations=iters,
+                checks=Checks(label_check=a["label_check"], force_closure=a["force_closure"], final_check=bool(final_ok)),
+                predicted_zones=a["predicted_zones"],
+                resamples=a["resamples"],
+                recognition=RecognitionRecord(**rec.to_dict()),
+                max_penetration_mm=round(pen * 1000, 3),
+                physics_penetration_mm=round(phys_pen * 1000, 3),
+                engine_penetration_mm=round(engine_pen * 1000, 3),
+                engine_self_overlap_mm=round(engine_self * 1000, 3),
+            ))
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
 
@@ -298,13 +293,13 @@ class GraspSynthesizer:
         with torch.no_grad():
             H = hp.at(hand.model, q)[..., :3]
             Ho = H @ T_op[:, :3, :3].transpose(1, 2) + T_op[:, None, :3, 3]
-            near = geo.signed_distance(Ho) < 0.005
+            near = geo.signed_distance(Ho) < SQUEEZE_CONTACT_M
             goal_o = Ho - torch.nn.functional.normalize(Ho, dim=-1) * d
             T_po = torch.linalg.inv(T_op)
             goal = goal_o @ T_po[:, :3, :3].transpose(1, 2) + T_po[:, None, :3, 3]
         qs = q.clone().requires_grad_(True)
-        opt = torch.optim.Adam([qs], lr=0.02)
-        for _ in range(30):
+        opt = torch.optim.Adam([qs], lr=SQUEEZE_LEARNING_RATE_RAD)
+        for _ in range(SQUEEZE_STEPS):
             Hs = hp.at(hand.model, qs)[..., :3]
             loss = (((Hs - goal) ** 2).sum(-1) * near).sum()
             opt.zero_grad()
@@ -313,40 +308,35 @@ class GraspSynthesizer:
         return hand.model.clamp(qs.detach())
 
     def _recognise(self, q, T_po, geo):
-        """Recognised topology and deepest penetration (metres) into the mesh and into its convex
-        parts (what PyBullet collides with) of a final grasp. Contact: a handprint point
-        within CONTACT_DISTANCE_M of the dense object surface (KD-tree on the object's samples)."""
+        """Recognised topology (Hand.recognise, the one contact rule) and deepest penetration
+        (metres) into the mesh and into its convex parts (what PyBullet collides with) of a
+        final grasp at joints q (D,), T_po = T_palm_objectcentred."""
         hand = self.hand
-        with torch.no_grad():
-            H = hand.handprint.at(hand.model, q[None])[0, :, :3]
+        rec = hand.recognise(q, T_po, geo)
+        H = hand.handprint_at(q)[0]
         T_op = torch.tensor(np.linalg.inv(T_po), dtype=torch.float32)
         Ho = H @ T_op[:3, :3].T + T_op[:3, 3]
-        _, _, dist = geo.nearest_surface(Ho)
         sdf = geo.signed_distance(Ho)
-        touching = (dist < CONTACT_DISTANCE_M) | (sdf < 0)
-        rec = recognise(observed_zones(hand.handprint.zone, touching), self.predictor.topologies)
         return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max())
 
 
-def grasp_record_header(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int, topology: str,
-                        result: dict, wall_s: float) -> dict:
-    s = result["stats"]
-    n = max(1, len(result["grasps"]))
-    return {
-        "hand": hand.name,
-        "object": {"path": str(obj.path), "scale": obj.scale},
-        "requested_topology": result["topology"],
-        "requested": num, "found": len(result["grasps"]), "seed": seed,
-        "sdk_version": __version__,
-        "checkpoint": str(synth.predictor.weights_path),
-        "checkpoint_commit": synth.predictor.meta.get("commit"),
-        "options": {"label_check": synth.options.label_check, "force_closure": synth.options.force_closure,
-                    "resample_budget": synth.options.resample_budget, "pose_budget": synth.options.pose_budget,
-                    "final_check": synth.options.final_check, "refine_pose": synth.options.refine_pose},
-        "stats": {"poses": s.poses, "label_checks": s.label_checks, "label_passed": s.label_passed,
-                  "force_closure_checks": s.fc_checks, "force_closure_passed": s.fc_passed,
-                  "final_checks": s.final_checks, "final_passed": s.final_passed},
-        "timings_s": {"object_preprocessing": round(result["preprocess_s"], 4),
-                      **{k: round(v, 4) for k, v in s.timings_s.items()}, "total_wall": round(wall_s, 4),
-                      "per_grasp_excluding_preprocessing": round((sum(s.timings_s.values())) / n, 4)},
-    }
+def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,
+                   result: SynthesisResult, wall_s: float) -> GraspFile:
+    """The grasp file of one `coto grasp` run: its records and what made them."""
+    s = result.stats
+    predictor = synth.predictor
+    return GraspFile(
+        hand=hand.name,
+        object=ObjectRef(path=str(obj.path), scale=obj.scale),
+        grasps=result.grasps,
+        requested_topology=result.topology,
+        requested=num, found=len(result.grasps), seed=seed,
+        sdk_version=__version__,
+        checkpoint=str(predictor.weights_path) if predictor else None,
+        checkpoint_commit=predictor.meta.get("commit") if predictor else None,
+        options=synth.options.model_dump(mode="json"),
+        stats=s.counts(),
+        timings_s={"object_preprocessing": round(result.preprocess_s, 4),
+                   **{k: round(v, 4) for k, v in s.timings_s.items()}, "total_wall": round(wall_s, 4),
+                   "per_grasp_excluding_preprocessing": round(result.seconds_per_grasp, 4)},
+    )

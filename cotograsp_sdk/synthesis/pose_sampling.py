@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import sample_collision_free

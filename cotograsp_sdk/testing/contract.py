@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS
+from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, build_workspace
 from cotograsp_sdk.onboarding import validate
@@ -111,7 +111,7 @@ def test_contract_pybullet_named_poses_without_self_overlap(hand):
     named poses have no overlapping links: overlapping links make the simulated hand explode."""
     from cotograsp_sdk.physics.protocol import PROTOCOLS
     from cotograsp_sdk.physics.simulate import HandSimulator
-    from cotograsp_sdk.synthesis.pipeline import FINAL_MAX_SELF_OVERLAP_M
+    from cotograsp_sdk.tolerances import FINAL_MAX_SELF_OVERLAP_M
     import pybullet as p
 
     sim = HandSimulator(hand)

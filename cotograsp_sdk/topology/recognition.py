@@ -8,14 +8,9 @@ from dataclasses import dataclass, field
 import torch
 from torch import Tensor
 
-from cotograsp_sdk.ops.aligned_distance import aligned_distance
+from cotograsp_sdk.tolerances import CONTACT_DISTANCE_M
 from cotograsp_sdk.topology.templates import HandTopologies
 
-#: A handprint point touches the object when within this Euclidean distance of its
-#: surface (authors' code: 5 mm).
-CONTACT_DISTANCE_M = 0.005
-#: Same gate for the aligned-distance variant (method.md section 4: c >= 0.8 is about 9 mm).
-CONTACT_ALIGNED_DISTANCE_M = 0.009
 #: Tversky weight of zones in contact that the topology does not have (extra zones).
 TVERSKY_EXTRA_WEIGHT = 2.0
 #: Tversky weight of the topology's zones that are not in contact (missing zones).
@@ -28,24 +23,17 @@ MIN_CONTACT_ZONES = 2
 TIE_TOLERANCE = 1e-9
 
 
-def contact_mask(hand_points: Tensor, object_points: Tensor, object_normals: Tensor | None = None,
-                 mode: str = "euclidean") -> Tensor:
-    """Which hand points touch the object.
+def touching(distance_m: Tensor, signed_distance_m: Tensor) -> Tensor:
+    """The one contact rule: a handprint point touches the object when it lies within
+    CONTACT_DISTANCE_M of the object's surface, or inside it.
 
     Args:
-        hand_points: (N, 3) handprint xyz (metres) in any frame; object_points (M, 3) dense
-            surface samples in the same frame; object_normals (M, 3) outward, for mode "aligned".
-        mode: "euclidean" (within CONTACT_DISTANCE_M) or "aligned" (aligned distance, gamma 2).
+        distance_m: (N,) distance of each hand point to the nearest object surface point (metres).
+        signed_distance_m: (N,) the object's signed distance at each point (negative inside).
     Returns:
         (N,) bool.
     """
-    if mode == "euclidean":
-        return torch.cdist(hand_points, object_points).amin(1) < CONTACT_DISTANCE_M
-    if mode == "aligned":
-        if object_normals is None:
-            raise ValueError("aligned contact mode needs object normals")
-        return aligned_distance(object_points, object_normals, hand_points).amin(0) < CONTACT_ALIGNED_DISTANCE_M
-    raise ValueError(f"unknown contact mode {mode!r}; use 'euclidean' or 'aligned'")
+    return (distance_m < CONTACT_DISTANCE_M) | (signed_distance_m < 0)
 
 
 def observed_zones(zone: Tensor, touching: Tensor) -> set[int]:

@@ -18,8 +18,9 @@ from annotated_types import Len
 from pydantic import Field, model_validator
 
 from cotograsp_sdk.embodiment.loading import parse_model
-from cotograsp_sdk.embodiment.schema import PALM_ZONE_IDS, StrictModel
+from cotograsp_sdk.embodiment.schema import StrictModel
 from cotograsp_sdk.errors import SpecError, UnknownNameError
+from cotograsp_sdk.zones import NUM_ZONES, PALM_ZONE_IDS
 
 TEMPLATE_SCHEMA_VERSION = 1
 GROUPS = ("power", "precision", "object-specific")
@@ -31,7 +32,7 @@ class TopologyTemplate(StrictModel):
     name: str
     description: str
     feix: Annotated[list[int], Len(1)] = Field(description="Feix et al. grasp types this topology covers")
-    zones: Annotated[list[Annotated[int, Field(ge=1, le=22)]], Len(1)]
+    zones: Annotated[list[Annotated[int, Field(ge=1, le=NUM_ZONES)]], Len(1)]
     group: Literal["power", "precision", "object-specific"]
     palm: bool
 
@@ -132,3 +133,13 @@ class HandTopologies:
         if key in self.unsupported:
             raise UnknownNameError(f"{key} is not supported on {self.hand_name}: {self.unsupported[key]}. Valid: {valid}")
         raise UnknownNameError(f"unknown topology {name!r}; valid topologies for {self.hand_name}: {valid} (or a Feix number like F24)")
+
+
+@lru_cache(maxsize=64)
+def _topologies(zone_ids: tuple[int, ...], hand_name: str) -> HandTopologies:
+    return HandTopologies(list(zone_ids), hand_name)
+
+
+def topologies_of(embodiment) -> HandTopologies:
+    """The topology table of an embodiment, built once per process (Hand.topologies reads it)."""
+    return _topologies(tuple(embodiment.spec.zone_ids()), embodiment.name)

@@ -1,6 +1,6 @@
-"""The 22 canonical contact zones shared by every hand (taxonomy.md; Gonzalez et al.).
-
-A hand declares which of these it has and where they are; the core never needs more.
+"""The canonical contact zones shared by every hand (taxonomy.md; Gonzalez et al.) and the
+counts derived from them. A hand declares which of these it has and where they are; the
+core never needs more. Every other module reads the counts from here.
 """
 
 from __future__ import annotations
@@ -34,3 +34,12 @@ ZONES: dict[int, tuple[str, str]] = {
 
 def zone_name(zone_id: int) -> str:
     return ZONES[zone_id][0]
+
+
+#: Zone ids 1..NUM_ZONES; the network's class 0 is "no contact", so it has NUM_ZONES + 1 classes.
+NUM_ZONES = len(ZONES)
+ZONE_IDS = range(1, NUM_ZONES + 1)
+NUM_CLASSES = NUM_ZONES + 1
+PALM_ZONE_IDS = frozenset(z for z, (_, part) in ZONES.items() if part == "palm")
+#: Template slots M1..M21 (templates/); the network has one embedding row per slot.
+NUM_TEMPLATES = 21

@@ -1,0 +1,45 @@
+"""What a user may change about grasp synthesis: one validated model. `coto grasp` reads its
+flags' defaults and help text from here, and every record stores the options it was made with."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+#: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
+DEFAULT_RESAMPLE_BUDGET = 20
+#: Poses tried per requested grasp before the run gives up on it.
+DEFAULT_POSE_BUDGET = 10
+
+
+class SynthesisOptions(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    label_check: bool = Field(True, description="label-consistency check of the network's zones (Eq. 14)")
+    force_closure: bool = Field(True, description="force-closure check of the zone contacts before optimisation")
+    final_check: bool = Field(True, description="keep only optimised grasps that read as the requested topology, "
+                                                "penetrate <= 5 mm and have no self-overlap > 2 mm")
+    refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
+    use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
+    resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
+    pose_budget: int = Field(DEFAULT_POSE_BUDGET, ge=1, le=10_000, description="poses tried per requested grasp")
+    starts: tuple[Literal["canonical", "open", "straight"], ...] = Field(
+        ("canonical", "open"), min_length=1, description="initial joint configurations; the best optimised one is kept")
+
+
+#: The benchmark's ablations: name -> the options that differ from the defaults.
+ABLATIONS: dict[str, dict] = {
+    "none": {},
+    "no-label-check": {"label_check": False},
+    "no-force-closure": {"force_closure": False},
+    "no-network": {"use_network": False},
+}
+
+
+def ablation_options(name: str) -> SynthesisOptions:
+    from cotograsp_sdk.errors import UnknownNameError
+
+    if name not in ABLATIONS:
+        raise UnknownNameError(f"unknown ablation {name!r}; valid: {', '.join(ABLATIONS)}")
+    return SynthesisOptions(**ABLATIONS[name])
