@@ -1,22 +1,20 @@
 """Geometry queries on an object, batched torch on the CPU (method.md 6, evaluation.md).
 
 - signed distance: a precomputed grid, trilinear interpolation (differentiable in the
-  query points); sign from ray tests on watertight meshes, else from the normal of the
-  nearest dense surface sample, so non-watertight meshes and point clouds work too;
+  query points); inside by the generalised winding number of the mesh (libigl; robust on
+  meshes made of overlapping convex pieces and on open meshes), for point clouds by the
+  normal of the nearest dense surface sample;
 - nearest surface point and its outward normal; dense surface samples;
 - convex hull, convexity c = V / V_hull (V from the SDF grid, so it is defined for
-  non-watertight meshes); convex decomposition for the physics engine (pybullet VHACD).
+  non-watertight meshes); convex decomposition for the physics engine (VHACD in process).
 Everything is in the object's centred frame, metres. Preprocessing is cached on disk,
 keyed by the file's content and the parameters.
 """
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
-import os
-import sys
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -40,21 +38,18 @@ SDF_PADDING_M = 0.03
 DENSE_SURFACE_SAMPLES = 100_000
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
-CACHE_VERSION = 1
-
-
-@contextlib.contextmanager
-def _quiet_stdout():
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(devnull)
-        os.close(saved)
+#: Generalised winding number above which a point is inside a mesh (1 inside a closed
+#: surface, 0 outside, fractional near holes; overlapping pieces add up past 1).
+INSIDE_WINDING_NUMBER = 0.5
+#: VHACD settings for the physics engine's convex parts (vhacdx's defaults: at most 64 parts,
+#: 400k voxels): measured on 10 dev meshes in benchmarks/bench_libraries.py.
+VHACD_PARAMS = {"maxConvexHulls": 64, "resolution": 400_000}
+#: Objects at least this convex (V / V_hull) collide as their hull, one part: VHACD cut the
+#: convex toy cylinder into 64 parts (3.5 s) that stray inside the surface.
+CONVEX_AS_HULL = 0.95
+#: 2: SDF signs from the winding number (1: ray parity / nearest normal); convex parts by
+#: VHACD in process (1: PyBullet's VHACD).
+CACHE_VERSION = 2
 
 
 def file_digest(path: Path) -> str:
@@ -86,9 +81,15 @@ class SDFGrid:
 class ObjectGeometry:
     """Queries on one loaded object; build with `ObjectGeometry(obj)` (cached on disk)."""
 
-    def __init__(self, obj: GraspObject, resolution: int = SDF_RESOLUTION, use_cache: bool = True):
+    def __init__(self, obj: GraspObject, resolution: int = SDF_RESOLUTION, use_cache: bool = True,
+                 inside_test: str = "winding"):
+        """inside_test: "winding" (the default) or "parity", the ray-parity/nearest-normal test the
+        SDK used before (kept so benchmarks/bench_libraries.py can measure the two; never cached)."""
         self.obj = obj
         self.resolution = resolution
+        self.inside_test = inside_test
+        if inside_test != "winding":
+            use_cache = False
         pts, nrm = obj.surface_samples(DENSE_SURFACE_SAMPLES, seed=0)
         self.samples = pts.astype(np.float64)
         self.sample_normals = nrm.astype(np.float64)
@@ -141,14 +142,20 @@ class ObjectGeometry:
 
     def signed_distance_exact_ish(self, points: np.ndarray) -> np.ndarray:
         """Signed distance from the dense samples (no grid): point-to-plane near the surface,
-        point-to-sample farther; sign from ray tests (watertight) or the nearest normal."""
+        point-to-sample farther; sign from the winding number (meshes) or the nearest normal."""
         d, i = self._tree.query(points, workers=-1)
         diff = points - self.samples[i]
         along = (diff * self.sample_normals[i]).sum(1)
         near = d < PLANE_DISTANCE_SPACINGS * self.sample_spacing_m
         dist = np.where(near, np.abs(along), d)
         mesh = self.obj.mesh
-        if mesh is not None and mesh.is_watertight:
+        if mesh is not None and self.inside_test == "winding":
+            import igl
+
+            w = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
+                                        np.asarray(mesh.faces, dtype=np.int64), np.ascontiguousarray(points, dtype=np.float64))
+            inside = w > INSIDE_WINDING_NUMBER
+        elif mesh is not None and mesh.is_watertight:
             inside = mesh.contains(points)
         else:
             inside = along < 0
@@ -193,9 +200,10 @@ class ObjectGeometry:
         return float(min(1.0, self.volume_m3 / self.hull.volume)) if self.hull.volume > 0 else 0.0
 
     def convex_decomposition(self) -> Path:
-        """An OBJ of convex parts (pybullet VHACD), cached next to the SDF."""
-        import pybullet as p
-
+        """An OBJ of convex parts (VHACD in process, through trimesh and vhacdx), one `o` group
+        per part as PyBullet reads them, cached next to the SDF. On the dev meshes it strays
+        far less from the mesh than PyBullet's own VHACD, which filled the mug's cavity
+        (benchmarks/results/libraries.json)."""
         if self.cache_path is None and self._scratch is None:
             import tempfile  # uncached: a folder of this object's own (a shared one served stale parts)
 
@@ -204,18 +212,14 @@ class ObjectGeometry:
         out = folder / "vhacd.obj"
         if out.is_file():
             return out
-        folder.mkdir(parents=True, exist_ok=True)
-        src = folder / "input.obj"
         mesh = self.obj.mesh if self.obj.mesh is not None else self.hull
-        atomic_write(src, lambda tmp: mesh.export(tmp, file_type="obj"))
-        client = p.connect(p.DIRECT)
-        try:
-            tmp = folder / ".vhacd.partial.obj"
-            with _quiet_stdout():  # VHACD prints its progress on the process's stdout
-                p.vhacd(str(src), str(tmp), str(folder / "vhacd.log"), physicsClientId=client)
-            tmp.replace(out)
-        finally:
-            p.disconnect(client)
+        parts = []
+        if self.convexity < CONVEX_AS_HULL:
+            parts = [part for part in mesh.convex_decomposition(**VHACD_PARAMS) if len(part.vertices) >= 4]
+        if not parts:  # convex enough, or VHACD found nothing usable: the hull is the one part
+            parts = [self.hull]
+        scene = trimesh.Scene({f"part_{i}": part for i, part in enumerate(parts)})
+        atomic_write(out, lambda tmp: scene.export(tmp, file_type="obj"))
         return out
 
     @cached_property

@@ -8,7 +8,9 @@ from torch import Tensor
 
 
 def farthest_point_sampling(points: Tensor, k: int, start: int = 0) -> Tensor:
-    """Indices of `k` points chosen greedily, each the farthest from those chosen so far.
+    """Indices of `k` points chosen greedily, each the farthest from those chosen so far
+    (exact FPS by the `fpsample` library: the same indices as the naive twin below, about 3x
+    faster than the torch loop it replaced; benchmarks/results/libraries.json).
 
     Args:
         points: (N, 3) any frame/unit.
@@ -17,18 +19,13 @@ def farthest_point_sampling(points: Tensor, k: int, start: int = 0) -> Tensor:
     Returns:
         (k,) long indices into `points`, in selection order.
     """
+    import fpsample
+
     n = points.shape[0]
     if k > n:
         raise ValueError(f"cannot pick {k} points out of {n}")
-    chosen = torch.empty(k, dtype=torch.long)
-    dist = torch.full((n,), float("inf"), dtype=points.dtype)
-    idx = start
-    for i in range(k):
-        chosen[i] = idx
-        d = ((points - points[idx]) ** 2).sum(-1)
-        dist = torch.minimum(dist, d)
-        idx = int(torch.argmax(dist))
-    return chosen
+    idx = fpsample.fps_sampling(points.detach().cpu().numpy(), k, start_idx=start)
+    return torch.from_numpy(idx.astype(np.int64))
 
 
 def farthest_point_sampling_naive(points: np.ndarray, k: int, start: int = 0) -> np.ndarray:

@@ -258,8 +258,8 @@ def _quat(R: np.ndarray) -> list[float]:
 
 
 def _angle_deg(q0, q1) -> float:
-    dot = abs(sum(a * b for a, b in zip(q0, q1)))
-    return math.degrees(2 * math.acos(min(1.0, dot)))
+    """Angle (degrees) of the rotation between two pybullet quaternions (x, y, z, w)."""
+    return math.degrees((Rotation.from_quat(q0).inv() * Rotation.from_quat(q1)).magnitude())
 
 
 def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: GraspRecord, proto: Protocol) -> SimulationRecord:

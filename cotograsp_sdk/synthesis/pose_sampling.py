@@ -14,6 +14,7 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 import torch
 
 from cotograsp_sdk.zones import PALM_ZONE_IDS
@@ -33,11 +34,10 @@ MAX_PLACEMENT_TRIES = 200
 
 
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
-    q = rng.normal(size=4)
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    """(3, 3) uniform random rotation: a normalised Gaussian quaternion (w, x, y, z drawn in
+    that order, so seeded runs keep the poses they had)."""
+    w, x, y, z = rng.normal(size=4)
+    return Rotation.from_quat([x, y, z, w]).as_matrix()
 
 
 class PoseSampler:
@@ -114,9 +114,7 @@ class PoseSampler:
 
 
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    a = axis / np.linalg.norm(axis)
-    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+    return Rotation.from_rotvec(axis / np.linalg.norm(axis) * angle).as_matrix()
 
 
 def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
