@@ -65,29 +65,37 @@ def test_other_parameters_need_a_new_folder(objects_dir, tmp_path):
         run_dataset("allegro", str(objects_dir), "M3", 2, tmp_path, backend="local", workers=1, progress=False)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
-def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
-    out = tmp_path / "run"
+def _start_dataset(objects_dir, out) -> subprocess.Popen:
+    """`coto dataset` in a subprocess of its own session: 9 quick units, one worker."""
     cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
            "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ}, start_new_session=True)
-    deadline = time.time() + 240
-    done_before = 0
-    m = None
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _wait_until_done(out, n: int, timeout_s: float = 240) -> dict:
+    """The manifest once at least n units are done (polled every 0.2 s)."""
+    deadline = time.time() + timeout_s
     while time.time() < deadline:
-        time.sleep(0.5)
+        time.sleep(0.2)
         try:
             m = json.loads((out / "manifest.json").read_text())
         except (FileNotFoundError, json.JSONDecodeError):
             continue
-        done_before = sum(st["status"] == "done" for st in m["units"].values())
-        if done_before >= 2:
-            break
+        if sum(st["status"] == "done" for st in m["units"].values()) >= n:
+            return m
+    raise AssertionError(f"fewer than {n} units done after {timeout_s} s")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
+def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
+    out = tmp_path / "run"
+    proc = _start_dataset(objects_dir, out)
+    _wait_until_done(out, 1)
     os.killpg(proc.pid, sig) if sig == signal.SIGKILL else proc.send_signal(sig)
     proc.wait(timeout=60)
     m = json.loads((out / "manifest.json").read_text())
     done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
-    assert len(done_at_kill) >= 2
+    assert 1 <= len(done_at_kill) < 9, "the run finished before the signal: nothing was tested"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and m["interrupted"] is True
         assert not any(st["status"] == "running" for st in m["units"].values())
@@ -123,18 +131,8 @@ def test_workers_die_with_a_killed_parent(objects_dir, tmp_path):
     """SIGKILL of the main process alone (not its group): its pool worker must stop too, and
     write no unit file that no manifest records."""
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
-           "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 240
-    while time.time() < deadline:
-        time.sleep(0.5)
-        try:
-            m = json.loads((out / "manifest.json").read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
-            continue
-        if sum(st["status"] == "done" for st in m["units"].values()) >= 1:
-            break
+    proc = _start_dataset(objects_dir, out)
+    _wait_until_done(out, 1)
     workers = _children(proc.pid)
     assert workers, "the dataset run has no worker process"
     os.kill(proc.pid, signal.SIGKILL)

@@ -71,3 +71,11 @@ def test_every_hook_is_documented():
     for hook in hooks:
         doc = inspect.getdoc(hook) or ""
         assert "Called" in doc and "Args:" in doc and "Returns:" in doc, hook.__name__
+
+
+def test_default_energy_weights_are_the_ones_the_shipped_hands_use():
+    """A YAML-onboarded hand that sets no energy_weights gets the measured-better weights."""
+    from cotograsp_sdk.embodiment.schema import EnergyWeights
+
+    for name in ("allegro", "shadow"):
+        assert registry.get_registry().get(name).spec.energy_weights == EnergyWeights(), name

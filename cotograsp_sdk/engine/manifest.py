@@ -40,8 +40,8 @@ class Manifest:
         try:
             data = json.loads(self.path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise CotoError(f"{self.path}: not a readable manifest ({err}); move it away to rebuild the run from its "
-                            "unit files") from None
+            raise CotoError(f"{self.path}: not a readable manifest ({err}); move it away and rerun (finished units "
+                            "are then run again), or use a new --out") from None
         if not isinstance(data, dict) or data.get("format") != FORMAT or not isinstance(data.get("units"), dict):
             raise CotoError(f"{self.path}: not a {FORMAT} manifest; use a new --out")
         return data
