@@ -173,3 +173,15 @@ def test_physics_penetration_sees_what_the_convex_parts_fill(tmp_path):
     x = pts[:2].clone().requires_grad_(True)
     geo.physics_penetration(x).sum().backward()
     assert x.grad[1, 0] < 0  # deeper towards the centre: the gradient points out
+
+
+def test_flat_convex_parts_are_dropped():
+    """VHACD can emit a flat sliver (all points in one plane): it has no facet planes to test."""
+    import numpy as np
+
+    from cotograsp_sdk.objects.geometry import _facet_planes
+
+    flat = np.array([[0.0, 0, 0], [0, 1, 0], [0, 0, 1], [0, 1, 1], [0, 0.5, 0.2]])
+    assert _facet_planes(flat) is None
+    cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+    assert _facet_planes(cube).shape[1] == 4

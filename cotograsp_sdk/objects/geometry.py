@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import torch
 import trimesh
-from scipy.spatial import ConvexHull, cKDTree
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 from torch import Tensor
 
 from cotograsp_sdk.io import atomic_write
@@ -76,6 +76,17 @@ class SDFGrid:
         out = torch.nn.functional.grid_sample(vol, u.view(1, 1, 1, -1, 3), mode="bilinear",
                                               padding_mode="border", align_corners=True)
         return out.view(-1)
+
+
+def _facet_planes(vertices: np.ndarray) -> np.ndarray | None:
+    """(F, 4) outward facet planes [n, offset] of the hull of `vertices`, or None for a part
+    with no volume (VHACD emits flat slivers: all points in one plane, which Qhull refuses)."""
+    if len(vertices) < 4:
+        return None
+    try:
+        return ConvexHull(vertices).equations
+    except QhullError:
+        return None
 
 
 class ObjectGeometry:
@@ -215,7 +226,7 @@ class ObjectGeometry:
         mesh = self.obj.mesh if self.obj.mesh is not None else self.hull
         parts = []
         if self.convexity < CONVEX_AS_HULL:
-            parts = [part for part in mesh.convex_decomposition(**VHACD_PARAMS) if len(part.vertices) >= 4]
+            parts = [part for part in mesh.convex_decomposition(**VHACD_PARAMS) if _facet_planes(part.vertices) is not None]
         if not parts:  # convex enough, or VHACD found nothing usable: the hull is the one part
             parts = [self.hull]
         scene = trimesh.Scene({f"part_{i}": part for i, part in enumerate(parts)})
@@ -226,7 +237,8 @@ class ObjectGeometry:
     def _convex_part_planes(self) -> list[np.ndarray]:
         """Per convex part of convex_decomposition(): (F, 4) outward facet planes [n, offset]."""
         parts = trimesh.load(self.convex_decomposition(), force="mesh", process=False).split(only_watertight=False)
-        return [ConvexHull(part.vertices).equations for part in parts if len(part.vertices) >= 4]
+        planes = [_facet_planes(part.vertices) for part in parts]
+        return [p for p in planes if p is not None]
 
     @cached_property
     def _convex_parts_torch(self) -> tuple[Tensor, Tensor]:
