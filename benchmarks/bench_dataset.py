@@ -36,7 +36,7 @@ def main() -> None:
             import json
 
             m = json.loads((Path(d) / "manifest.json").read_text())
-            task_s = sum(st["wall_s"] for st in m["tasks"].values() if st["status"] == "done")
+            task_s = sum(st["wall_s"] for st in m["units"].values() if st["status"] == "done")
             rows[backend] = {"tasks": s["tasks"], "grasps": s["grasps"], "held": s["held"], "wall_s": round(wall, 2),
                              "grasps_per_s": round(s["grasps"] / wall, 4),
                              "sum_task_s": round(task_s, 2),
@@ -47,7 +47,7 @@ def main() -> None:
     per_task = rows["local"]["wall_s"] / rows["local"]["tasks"]
     report = {
         "benchmark": "dataset", "hand": args.hand, "objects": args.objects, "topologies": args.topologies, "per": args.per,
-        "sim": "cotograsp", "workers": 2, "results": rows,
+        "protocol": "cotograsp", "workers": 2, "results": rows,
         "extrapolation_1000_objects_all_topologies_h": round(per_task * 1000 * 20 / 3600, 1),
         "extrapolation_1000_objects_these_topologies_h": round(per_task * 1000 * n_topo / 3600, 1),
         "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform()},

@@ -143,7 +143,7 @@ def main() -> None:
             row.update(json.loads(res.stdout.strip().splitlines()[-1]))
         ckpt = load_hand(name).embodiment.checkpoint_path
         meta = json.loads(ckpt.with_name("model.json").read_text())
-        row.update({"checkpoint": str(ckpt), "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],
+        row.update({"checkpoint": os.path.relpath(ckpt, Path(__file__).resolve().parents[1]), "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],
                     "trained_validation": meta["validation"], "probe": probe(name, args.objects)})
         print(json.dumps(row))
         results.append(row)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import igl
 import trimesh
 
 
@@ -57,10 +58,17 @@ def main() -> None:
         mesh = geo.obj.mesh
         lo, hi = mesh.bounds
         pts = rng.uniform(lo - 0.01, hi + 0.01, (10_000, 3))
-        exact = -trimesh.proximity.signed_distance(mesh, pts)  # trimesh: positive inside
-        err = np.abs(geo.signed_distance(torch.tensor(pts, dtype=torch.float32)).numpy() - exact) * 1e3
+        # Reference: trimesh's exact closest-point distance, signed by libigl's exact winding
+        # number (trimesh's own signed_distance signs by ray parity, wrong inside overlapping pieces).
+        _, dist, _ = trimesh.proximity.closest_point(mesh, pts)
+        w = igl.winding_number(np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64), pts)
+        exact = np.where(w > 0.5, -dist, dist)
+        grid = geo.signed_distance(torch.tensor(pts, dtype=torch.float32)).numpy()
+        err = np.abs(grid - exact) * 1e3
+        parity = np.abs(grid + trimesh.proximity.signed_distance(mesh, pts)) * 1e3  # trimesh: positive inside
         accuracy.append({"object": ref.name, "watertight": bool(mesh.is_watertight), "max_mm": round(float(err.max()), 3),
-                         "p99_mm": round(float(np.percentile(err, 99)), 3), "mean_mm": round(float(err.mean()), 4)})
+                         "p99_mm": round(float(np.percentile(err, 99)), 3), "mean_mm": round(float(err.mean()), 4),
+                         "vs_trimesh_parity_p99_mm": round(float(np.percentile(parity, 99)), 3)})
         print(accuracy[-1])
     report = {
         "benchmark": "objects",
@@ -72,12 +80,12 @@ def main() -> None:
         "sdf_query_100k_ms": round(per_call * 1e3, 2),
         "sdf_query_points_per_s": int(100_000 / per_call),
         "sdf_query_with_gradient_100k_ms": round(grad_call * 1e3, 2),
-        "sdf_accuracy_vs_trimesh_exact": accuracy,
+        "sdf_accuracy_vs_exact": accuracy,
         "sdf_accuracy_mean_of_means_mm": round(float(np.mean([a["mean_mm"] for a in accuracy])), 4),
         "sdf_accuracy_max_mm": round(float(max(a["max_mm"] for a in accuracy)), 3),
     }
     atomic_write_json(Path(args.out), report)
-    print({k: v for k, v in report.items() if k != "sdf_accuracy_vs_trimesh_exact"})
+    print({k: v for k, v in report.items() if k != "sdf_accuracy_vs_exact"})
 
 
 if __name__ == "__main__":

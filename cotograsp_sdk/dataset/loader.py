@@ -8,12 +8,13 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Iterator
 
 import numpy as np
 
-from cotograsp_sdk.engine.manifest import MANIFEST, read_results
+from cotograsp_sdk.engine.manifest import MANIFEST, iter_results
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.record import GraspRecord, parse_records
 
@@ -21,16 +22,20 @@ from cotograsp_sdk.record import GraspRecord, parse_records
 class GraspDataset:
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
-        self._results = read_results(self.folder)  # checksum-verified unit files
-        import json
-
-        manifest = json.loads((self.folder / MANIFEST).read_text())
-        if manifest.get("kind") != "dataset":
-            raise CotoError(f"{self.folder}: a {manifest.get('kind')} run, not a dataset made by `coto dataset`")
-        self.protocol = manifest["params"].get("protocol")
+        path = self.folder / MANIFEST
+        if not path.is_file():
+            raise CotoError(f"{self.folder}: no {MANIFEST}; not a dataset folder made by `coto dataset`")
+        try:
+            manifest = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise CotoError(f"{path}: not a readable manifest ({err})") from None
+        if not isinstance(manifest, dict) or manifest.get("kind") != "dataset":
+            raise CotoError(f"{self.folder}: not a dataset made by `coto dataset` (manifest kind "
+                            f"{manifest.get('kind') if isinstance(manifest, dict) else None!r})")
+        self.protocol = (manifest.get("params") or {}).get("protocol")
 
     def records(self) -> Iterator[tuple[GraspRecord, dict]]:
-        for r in self._results:
+        for r in iter_results(self.folder):  # checksum-verified unit files, one at a time
             u = r["unit"]
             for g in parse_records(r.get("grasps", []), f"{self.folder}/units/{u['hand']}/{u['object_name']}/{u['topology']}.json"):
                 yield g, {"hand": u["hand"], "object": u["object_name"]}

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import platform
 from pathlib import Path
+from typing import Iterator
 
 from cotograsp_sdk import __version__
 from cotograsp_sdk.engine.execute import sha256_of
@@ -68,21 +69,23 @@ class Manifest:
         atomic_write_json(self.path, self.data)
 
 
-def read_results(out: Path, units: list[WorkUnit] | None = None) -> list[dict]:
-    """The result files of the finished units (of `units`, or all in the manifest), checksums verified."""
+def iter_results(out: Path, units: list[WorkUnit] | None = None) -> Iterator[dict]:
+    """The result files of the finished units (of `units`, or all in the manifest), checksums
+    verified, one at a time (a dataset need not fit in memory)."""
     path = out / MANIFEST
     if not path.is_file():
         raise CotoError(f"{out}: no {MANIFEST}; not a run folder made by `coto bench` or `coto dataset`")
     try:
-        data = json.loads(path.read_text())
-        entries = data["units"]
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as err:
+        entries = json.loads(path.read_text())["units"]
+        keys = [u.key for u in units] if units is not None else sorted(entries)
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError) as err:
         raise CotoError(f"{path}: not a readable manifest ({err!r})") from None
-    keys = [u.key for u in units] if units is not None else sorted(entries)
-    results = []
     for key in keys:
         st = entries.get(key, {})
         f = out / f"units/{key}.json"
         if st.get("status") in ("done", "object_failed") and f.is_file() and sha256_of(f) == st.get("sha256"):
-            results.append(json.loads(f.read_text()))
-    return results
+            yield json.loads(f.read_text())
+
+
+def read_results(out: Path, units: list[WorkUnit] | None = None) -> list[dict]:
+    return list(iter_results(out, units))
