@@ -154,7 +154,9 @@ class GraspRecord(RecordModel):
         return problems
 
 
-class ObjectRef(RecordModel):
+class GraspedObject(RecordModel):
+    """The object a grasp file's records grasp (objects/sets.py ObjectRef is a set's entry)."""
+
     path: str = Field(min_length=1)  # absolute, or relative to the grasp file
     scale: Annotated[Finite, Field(gt=0)] | None = None
 
@@ -165,7 +167,7 @@ class GraspFile(RecordModel):
     format: Literal["cotograsp-grasps"] = FORMAT
     format_version: Literal[2] = FORMAT_VERSION
     hand: str
-    object: ObjectRef
+    object: GraspedObject
     grasps: list[GraspRecord]
     # Written by `coto grasp` (absent in files written by other tools):
     requested_topology: str | None = None

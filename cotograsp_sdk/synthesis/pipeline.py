@@ -24,7 +24,7 @@ from cotograsp_sdk.network.evaluate import label_consistent, zone_set
 from cotograsp_sdk.network.inference import ContactPredictor
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
-from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, ObjectRef, RecognitionRecord
+from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_contacts, is_force_closure,
                                                    project_zone_barycentres)
@@ -327,7 +327,7 @@ def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: 
     predictor = synth.predictor
     return GraspFile(
         hand=hand.name,
-        object=ObjectRef(path=str(obj.path), scale=obj.scale),
+        object=GraspedObject(path=str(obj.path), scale=obj.scale),
         grasps=result.grasps,
         requested_topology=result.topology,
         requested=num, found=len(result.grasps), seed=seed,
