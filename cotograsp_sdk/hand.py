@@ -67,25 +67,31 @@ class Hand:
 
     def handprint_at(self, q) -> torch.Tensor:
         """Handprint points at joints q ((D,) or (B, D) radians, spec order): (B, N, 3) xyz, palm frame, metres."""
-        q = torch.as_tensor(np.asarray(q, dtype=np.float32) if not torch.is_tensor(q) else q, dtype=torch.float32)
+        q = q.float() if torch.is_tensor(q) else torch.as_tensor(np.asarray(q, dtype=np.float32))
         with torch.no_grad():
             return self.handprint.at(self.model, q.reshape(-1, self.model.dof))[..., :3]
 
-    def contacts(self, q, T_palm_objectcentred: np.ndarray, geometry) -> torch.Tensor:
-        """(N,) bool: which handprint points touch the object at joints q (D,), by the one
-        contact rule (topology/recognition.py `touching`: within CONTACT_DISTANCE_M of the
-        object's dense surface samples, or inside it). `geometry` is the object's ObjectGeometry;
-        `T_palm_objectcentred` (4, 4) places its centred frame in the palm frame."""
-        H = self.handprint_at(q)[0]
+    def handprint_in_object(self, q, T_palm_objectcentred: np.ndarray) -> torch.Tensor:
+        """(N, 3) handprint points at joints q (D,) in the object's centred frame (metres);
+        `T_palm_objectcentred` (4, 4) places that frame in the palm frame."""
         T_op = torch.tensor(np.linalg.inv(T_palm_objectcentred), dtype=torch.float32)
-        Ho = H @ T_op[:3, :3].T + T_op[:3, 3]
-        _, _, dist = geometry.nearest_surface(Ho)
-        return touching(dist, geometry.signed_distance(Ho))
+        return self.handprint_at(q)[0] @ T_op[:3, :3].T + T_op[:3, 3]
+
+    def contacts(self, points_objectcentred: torch.Tensor, geometry) -> torch.Tensor:
+        """(N,) bool: which handprint points (N, 3), object centred frame (handprint_in_object),
+        touch the object by the one contact rule (topology/recognition.py `touching`: within
+        CONTACT_DISTANCE_M of its dense surface samples, or inside it). `geometry`: its ObjectGeometry."""
+        _, _, dist = geometry.nearest_surface(points_objectcentred)
+        return touching(dist, geometry.signed_distance(points_objectcentred))
 
     def recognise(self, q, T_palm_objectcentred: np.ndarray, geometry) -> Recognition:
-        """The topology a grasp realises (asymmetric Tversky over the zones in contact)."""
-        touching = self.contacts(q, T_palm_objectcentred, geometry)
-        return recognise(observed_zones(self.handprint.zone, touching), self.topologies)
+        """The topology a grasp at joints q realises (asymmetric Tversky over the zones in contact)."""
+        return self.recognise_points(self.handprint_in_object(q, T_palm_objectcentred), geometry)
+
+    def recognise_points(self, points_objectcentred: torch.Tensor, geometry) -> Recognition:
+        """As `recognise`, from handprint points already placed in the object's centred frame."""
+        mask = self.contacts(points_objectcentred, geometry)
+        return recognise(observed_zones(self.handprint.zone, mask), self.topologies)
 
     def workspace(self, params: WorkspaceParams = WorkspaceParams()) -> Workspace:
         if params not in self._workspaces:

@@ -311,11 +311,8 @@ class GraspSynthesizer:
         """Recognised topology (Hand.recognise, the one contact rule) and deepest penetration
         (metres) into the mesh and into its convex parts (what PyBullet collides with) of a
         final grasp at joints q (D,), T_po = T_palm_objectcentred."""
-        hand = self.hand
-        rec = hand.recognise(q, T_po, geo)
-        H = hand.handprint_at(q)[0]
-        T_op = torch.tensor(np.linalg.inv(T_po), dtype=torch.float32)
-        Ho = H @ T_op[:3, :3].T + T_op[:3, 3]
+        Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition and penetration share it
+        rec = self.hand.recognise_points(Ho, geo)
         sdf = geo.signed_distance(Ho)
         return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max())
 
