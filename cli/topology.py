@@ -96,7 +96,7 @@ def cmd_classify(args) -> int:
     grasp_file = read_grasp_file(args.grasps)
     hand = load_hand(grasp_file.hand)
     check_for_hand(grasp_file, hand, f"grasp file {args.grasps}")
-    obj = load_object(object_path(grasp_file, Path(args.grasps).resolve().parent), scale=grasp_file.object.scale)
+    obj = load_object(object_path(grasp_file, Path(args.grasps).resolve().parent), total_scale=grasp_file.object.scale)
     geo = ObjectGeometry(obj)
     rows = []
     for i, g in enumerate(grasp_file.grasps):

@@ -42,6 +42,20 @@ def test_urdf_scale_is_applied():
     assert 0.01 < obj.extents.max() < 0.2
 
 
+def test_a_recorded_urdf_object_reloads_at_the_size_it_was_grasped_at():
+    """Grasp files record the total scale (URDF scale included); the simulator's loader must
+    not apply the URDF's scale a second time (it did: `coto simulate` failed on random_urdfs)."""
+    from cotograsp_sdk.physics import batch
+
+    path = pybullet_data_dir() / "random_urdfs" / "000" / "000.urdf"
+    grasped = load_object(path, scale=2.0)
+    assert grasped.scale == pytest.approx(0.03)
+    again = load_object(path, total_scale=grasped.scale)
+    np.testing.assert_allclose(again.extents, grasped.extents, rtol=1e-9)
+    batch._init("allegro", str(path), grasped.scale)
+    np.testing.assert_allclose(batch._WORKER["obj"].extents, grasped.extents, rtol=1e-9)
+
+
 def test_sdf_matches_exact_sphere(sphere_file):
     geo = ObjectGeometry(load_object(sphere_file), resolution=TEST_RES, use_cache=False)
     rng = np.random.default_rng(0)

@@ -123,12 +123,16 @@ def _estimate_normals(points: np.ndarray, k: int = 16) -> np.ndarray:
     return n
 
 
-def load_object(path: str | Path, scale: float | None = None, target_size_m: float | None = None) -> GraspObject:
+def load_object(path: str | Path, scale: float | None = None, target_size_m: float | None = None,
+                total_scale: float | None = None) -> GraspObject:
     """Load, scale, check and recentre an object.
 
     Args:
-        scale: multiply the file's coordinates by this (default 1, or the URDF's scale).
+        scale: multiply the object by this (default 1), on top of an object URDF's own mesh scale.
         target_size_m: instead of `scale`, rescale so the largest extent is this size.
+        total_scale: instead of both, the factor on the mesh file's own coordinates, URDF
+            scale included: what `GraspObject.scale` and grasp files record, so a recorded
+            object reloads at the size it was grasped at.
     """
     path = Path(path)
     if not path.exists():
@@ -161,7 +165,9 @@ def load_object(path: str | Path, scale: float | None = None, target_size_m: flo
     extents = coords.max(0) - coords.min(0)
     if extents.min() < MIN_THICKNESS_RATIO * raw_extent:
         raise _fail(path, f"it is flat (extents {np.round(extents, 6).tolist()}): a degenerate mesh has no volume to grasp")
-    if target_size_m is not None:
+    if total_scale is not None:
+        s = total_scale
+    elif target_size_m is not None:
         s = target_size_m / raw_extent
     else:
         s = (scale if scale is not None else 1.0) * file_scale

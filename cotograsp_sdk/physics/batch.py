@@ -26,7 +26,7 @@ def _init(hand_name: str, obj_path: str, scale: float | None) -> None:
     from cotograsp_sdk.physics.simulate import HandSimulator
 
     hand = load_hand(hand_name)
-    obj = load_object(obj_path, scale=scale)
+    obj = load_object(obj_path, total_scale=scale)
     _WORKER.update(hand=hand, obj=obj, geo=ObjectGeometry(obj), sim=HandSimulator(hand))
 
 
