@@ -3,12 +3,12 @@ does the network trained on the hand's own surface put the right zones on real o
 
     .venv/bin/python benchmarks/bench_network.py [--hands allegro,shadow] [--objects 20] [--out ...]
 
-Object probe (a proxy until pose sampling exists): each of the first `--objects` dev
-objects is centred at the hand's pose-sampling workspace centre (from its YAML) with a
-random rotation; for every topology of the hand, 4 draws of z; we report the share of
-predictions that pass the label-consistency check (predicted zone set vs the template's,
-at most one difference) and how many zones are predicted, next to the same numbers on
-held-out hand configurations (the training domain).
+Object probe (`probe`): each of the first `--objects` dev objects placed by the pipeline's
+own pose sampler for every topology of the hand; label consistency (predicted zone set vs
+the template's, at most one difference) and the force-closure pass of the label-passed
+contact sets, per topology and group, next to the held-out hand configurations (the
+training domain). `--weights` probes another checkpoint of the hand (e.g. a training run's).
+`--probe-only` skips the speed measurements.
 """
 
 from __future__ import annotations
@@ -78,46 +78,99 @@ def measure_speed(hand_name: str, mode: str) -> dict:
     return out
 
 
-def probe(hand_name: str, num_objects: int) -> dict:
+POSES_PER_TOPOLOGY = 2
+#: Held-out hand configurations of the probe's hand-domain figures: ~50 per topology.
+HAND_VALIDATION_CONFIGS = 1024
+
+
+def probe(hand_name: str, num_objects: int, weights: str | None = None, poses: int = POSES_PER_TOPOLOGY) -> dict:
+    """The object probe, as the pipeline sees objects: each dev object placed by the
+    pipeline's own pose sampler for each topology (palm topologies on the hull, the others
+    in the topology's sub-workspace), `poses` poses x SAMPLES_PER_TOPOLOGY draws of z.
+    Per topology and group: label-consistency pass rate, and the force-closure pass of the
+    label-passed contact sets (zone barycentres projected on the object, as the pipeline
+    does), next to the same test on the no-network template contacts of the same poses."""
+    from cotograsp_sdk.errors import CotoError
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.network.data import HandDataset
     from cotograsp_sdk.network.evaluate import evaluate, label_consistent, zone_set
-    from cotograsp_sdk.network.inference import ContactPredictor
+    from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.pipeline import HULL_SAMPLES, OBJECT_CLOUD_POINTS, GraspSynthesizer
+    from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+    from cotograsp_sdk.zones import PALM_ZONE_IDS
 
     hand = load_hand(hand_name)
-    pred = ContactPredictor(hand)
-    topo = [t.id for t in pred.topologies.valid]
-    rng = np.random.default_rng(0)
+    synth = GraspSynthesizer(hand, weights)
+    pred = synth.predictor
+    topologies = list(pred.topologies.valid)
+    sampler = PoseSampler(hand, 0)
     gen = torch.Generator().manual_seed(0)
-    centre = np.asarray(hand.spec.pose_sampling.workspace_centre_m)
-    passed = total = 0
-    zones_predicted, per_topology = [], {t: [0, 0] for t in topo}
-    for ref in object_set("dev")[:num_objects]:
+    rows = {t.id: {"group": t.template.group, "palm": bool(t.zones & PALM_ZONE_IDS), "predictions": 0, "label_passed": 0,
+                   "fc_checked": 0, "fc_passed": 0, "template_fc_checked": 0, "template_fc_passed": 0, "no_pose": 0,
+                   "zones_predicted": []} for t in topologies}
+    for oi, ref in enumerate(object_set("dev")[:num_objects]):
         obj = ref.load()
-        pts, nrm = obj.surface_samples(4000, seed=0)
-        R = _random_rotation(rng)
-        p = torch.tensor(pts @ R.T + centre, dtype=torch.float32)
-        n = torch.tensor(nrm @ R.T, dtype=torch.float32)
-        out = pred.predict(p, n, topo, SAMPLES_PER_TOPOLOGY, gen)
-        for ti, tid in enumerate(topo):
-            template = set(pred.topologies.get(tid).zones)
-            for s in range(SAMPLES_PER_TOPOLOGY):
-                zs = zone_set(out.labels[ti, s])
-                ok = label_consistent(zs, template)
-                passed += ok
-                total += 1
-                per_topology[tid][0] += ok
-                per_topology[tid][1] += 1
-                zones_predicted.append(len(zs))
-    data = HandDataset(hand, pred.workspace, pred.cfg, 16, 256)
+        geo = ObjectGeometry(obj)
+        cloud_p, cloud_n = geo.surface_samples(OBJECT_CLOUD_POINTS, seed=0)
+        hp, hf = geo.hull.sample(HULL_SAMPLES, return_index=True)
+        hull_n = geo.hull.face_normals[hf]
+        sampler.reseed(oi)
+        for topo in topologies:
+            r = rows[topo.id]
+            for _ in range(poses):
+                try:
+                    T_po = sampler.sample(frozenset(topo.zones), hp, hull_n, cloud_p.numpy())
+                except CotoError:
+                    r["no_pose"] += 1
+                    continue
+                R = torch.tensor(T_po[:3, :3], dtype=torch.float32)
+                t = torch.tensor(T_po[:3, 3], dtype=torch.float32)
+                out = pred.predict(cloud_p @ R.T + t, cloud_n @ R.T, [topo.id], SAMPLES_PER_TOPOLOGY, gen)
+                for s in range(SAMPLES_PER_TOPOLOGY):
+                    zs = zone_set(out.labels[0, s])
+                    r["predictions"] += 1
+                    r["zones_predicted"].append(len(zs))
+                    if label_consistent(zs, set(topo.zones)):
+                        r["label_passed"] += 1
+                        targets, normals = synth._zone_targets(out.contacts(0, s), T_po, geo)
+                        r["fc_checked"] += 1
+                        r["fc_passed"] += bool(targets) and synth._force_closure(targets, normals, obj)
+                contacts = synth._template_contacts(set(topo.zones), T_po, geo)
+                targets, normals = synth._zone_targets(contacts, T_po, geo)
+                r["template_fc_checked"] += 1
+                r["template_fc_passed"] += bool(targets) and synth._force_closure(targets, normals, obj)
+
+    def summary(selected: list[dict]) -> dict:
+        tot = lambda k: sum(r[k] for r in selected)  # noqa: E731
+        rate = lambda a, b: round(tot(a) / tot(b), 4) if tot(b) else None  # noqa: E731
+        return {"predictions": tot("predictions"), "label_consistency": rate("label_passed", "predictions"),
+                "fc_of_label_passed": rate("fc_passed", "fc_checked"),
+                "template_fc": rate("template_fc_passed", "template_fc_checked"), "no_pose": tot("no_pose")}
+
+    per_topology = {k: {**summary([r]), "group": r["group"], "palm": r["palm"],
+                        "mean_zones_predicted": round(float(np.mean(r["zones_predicted"])), 2) if r["zones_predicted"] else None}
+                    for k, r in rows.items()}
+    groups = {g: summary([r for r in rows.values() if r["group"] == g]) for g in sorted({r["group"] for r in rows.values()})}
+    groups["palm"] = summary([r for r in rows.values() if r["palm"]])
+    groups["palm-free"] = summary([r for r in rows.values() if not r["palm"]])
+    data = HandDataset(hand, pred.workspace, pred.cfg, 16, HAND_VALIDATION_CONFIGS)
     hand_metrics = evaluate(pred.model, data)
+    per_slot = hand_metrics.pop("label_consistency_per_slot", {})
+    slot_of = {t.id: t.template.number - 1 for t in topologies}
+    hand_groups = {}
+    for name, members in [(g, [t for t in topologies if t.template.group == g]) for g in groups if g not in ("palm", "palm-free")] + \
+            [("palm", [t for t in topologies if t.zones & PALM_ZONE_IDS]), ("palm-free", [t for t in topologies if not t.zones & PALM_ZONE_IDS])]:
+        rates = [per_slot[slot_of[t.id]] for t in members if slot_of[t.id] in per_slot]
+        hand_groups[name] = round(float(np.mean(rates)), 4) if rates else None
+    hand_metrics["label_consistency_per_topology"] = {t.id: round(per_slot[slot_of[t.id]], 3) for t in topologies
+                                                      if slot_of[t.id] in per_slot}
+    hand_metrics["label_consistency_per_group"] = hand_groups
     return {
-        "objects": num_objects, "topologies": len(topo), "samples_per_topology": SAMPLES_PER_TOPOLOGY,
-        "object_label_consistency": round(passed / total, 4),
-        "object_label_consistency_per_topology": {k: round(v[0] / v[1], 3) for k, v in per_topology.items()},
-        "object_mean_zones_predicted": round(float(np.mean(zones_predicted)), 2),
-        "object_no_contact_fraction": round(float(np.mean([z == 0 for z in zones_predicted])), 4),
+        "weights": os.path.relpath(pred.weights_path, Path(__file__).resolve().parents[1]),
+        "objects": num_objects, "topologies": len(topologies), "poses_per_topology": poses,
+        "samples_per_pose": SAMPLES_PER_TOPOLOGY, "placement": "pipeline pose sampler",
+        "all": summary(list(rows.values())), "groups": groups, "per_topology": per_topology,
         "hand_validation": hand_metrics,
     }
 
@@ -125,7 +178,10 @@ def probe(hand_name: str, num_objects: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--hands", default="allegro,shadow")
-    ap.add_argument("--objects", type=int, default=20)
+    ap.add_argument("--objects", type=int, default=25, help="first N dev objects (the dev set has 25)")
+    ap.add_argument("--poses", type=int, default=POSES_PER_TOPOLOGY, help="pose-sampler poses per object and topology")
+    ap.add_argument("--weights", help="probe this checkpoint instead of the shipped one (one hand only)")
+    ap.add_argument("--probe-only", action="store_true", help="skip the speed measurements")
     ap.add_argument("--out", default="benchmarks/results/network.json")
     ap.add_argument("--_speed", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -135,16 +191,22 @@ def main() -> None:
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.io import atomic_write_json
 
+    hands = args.hands.split(",")
+    if args.weights and len(hands) != 1:
+        ap.error("--weights needs exactly one --hands")
     results = []
-    for name in args.hands.split(","):
+    for name in hands:
         row = {"hand": name}
-        for mode in ("inference", "training"):
-            res = subprocess.run([sys.executable, __file__, "--_speed", name, mode], capture_output=True, text=True, check=True)
-            row.update(json.loads(res.stdout.strip().splitlines()[-1]))
-        ckpt = load_hand(name).embodiment.checkpoint_path
+        if not args.probe_only:
+            for mode in ("inference", "training"):
+                res = subprocess.run([sys.executable, __file__, "--_speed", name, mode], capture_output=True, text=True, check=True)
+                row.update(json.loads(res.stdout.strip().splitlines()[-1]))
+        ckpt = Path(args.weights) if args.weights else load_hand(name).embodiment.checkpoint_path
         meta = json.loads(ckpt.with_name("model.json").read_text())
-        row.update({"checkpoint": os.path.relpath(ckpt, Path(__file__).resolve().parents[1]), "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],
-                    "trained_validation": meta["validation"], "probe": probe(name, args.objects)})
+        row.update({"checkpoint": os.path.relpath(ckpt.resolve(), Path(__file__).resolve().parents[1]),
+                    "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],
+                    "samples_seen": meta.get("samples_seen", meta["steps"] * meta["config"]["batch_size"]),
+                    "trained_validation": meta["validation"], "probe": probe(name, args.objects, args.weights, args.poses)})
         print(json.dumps(row))
         results.append(row)
     atomic_write_json(Path(args.out), {

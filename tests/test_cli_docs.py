@@ -89,6 +89,12 @@ def test_option_values_are_validated(capsys, tmp_path):
     assert code == 1 and "--seed must be >= 0, got -1" in err
     code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--steps", "0")
     assert code == 1 and "--steps must be at least 1, got 0" in err
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--nproc", "3")
+    assert code == 1 and "batch of 16 does not split evenly" in err
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--realising-fraction", "1.5")
+    assert code == 1 and "--realising-fraction must be in [0, 1], got 1.5" in err
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--device", "tpu")
+    assert code == 1 and "--device must be cpu, cuda or cuda:N" in err
     code, _, err = run_cli(capsys, "bench", "--out", str(tmp_path / "b"), "--limit", "0")
     assert code == 1 and "--limit must be at least 1, got 0" in err
     code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--out", str(tmp_path / "b"), "--per", "0")
@@ -107,4 +113,4 @@ def test_option_values_are_validated(capsys, tmp_path):
     with pytest.raises(Exception, match="greater than or equal to 1"):
         SynthesisOptions(resample_budget=-1)
     with pytest.raises(CotoError, match=r"network config: unknown keys \['num_heads'\]"):
-        NetworkConfig.from_dict({"num_heads": 4})
+        NetworkConfig.from_dict({"architecture": 2, "num_heads": 4})

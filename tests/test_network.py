@@ -44,6 +44,24 @@ def test_aligned_distance_matches_naive_twin():
     assert aligned_distance(x, nx, torch.tensor([[0.0, 0, -0.01]]))[0, 0] == pytest.approx(0.01 * torch.e ** 4, rel=5e-3)
 
 
+def test_aligned_knn_matches_the_exact_search_on_a_handprint(allegro):
+    """Searching the aligned k nearest among the Euclidean-nearest candidates equals the
+    exact search when the candidates cover everything, and almost always on a real surface."""
+    from cotograsp_sdk.ops.aligned_knn import aligned_knn, aligned_knn_naive
+
+    H = allegro.handprint.at(allegro.model, allegro.model.random_q(2, torch.Generator().manual_seed(0)))[:, ::4]
+    ws = allegro.workspace(WorkspaceParams(num_points=256, num_configs=400)).points
+    exact_d, exact_i = aligned_knn_naive(H[..., :3], H[..., 3:], ws, 5)
+    d, i = aligned_knn(H[..., :3], H[..., 3:], ws, 5, candidates=H.shape[1])
+    torch.testing.assert_close(d, exact_d)
+    d, i = aligned_knn(H[..., :3], H[..., 3:], ws, 5, candidates=32)
+    assert (d >= exact_d * 0.99 - 1e-5).all()  # never closer than the true neighbours (the exact
+    # matrix uses |y|^2 + |x|^2 - 2 x.y, which loses ~1e-5 m near zero)
+    near = exact_d[..., 0] < 0.02  # where the projection has weight (exp(-D / 10 mm))
+    same = (i[..., 0] == exact_i[..., 0])[near].float().mean()
+    assert same > 0.95, same
+
+
 def test_edgeconv_equals_explicit_edge_features():
     """The factorised EdgeConv equals max_j act(W [x_i, x_j - x_i]) computed explicitly."""
     torch.manual_seed(0)
@@ -112,14 +130,16 @@ def test_training_labels_follow_the_topology(tiny_data, allegro):
 
 def test_tiny_training_run_loss_falls_and_resumes(allegro, tmp_path):
     cfg = preset("tiny", learning_rate=3e-3)
-    first = train(allegro, cfg, tmp_path, steps=40, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False)
+    store = {"store_samples": 512, "store_root": tmp_path / "store"}
+    first = train(allegro, cfg, tmp_path, steps=40, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False, **store)
     log = (tmp_path / "train_log.jsonl").read_text().splitlines()
     assert len(log) == 2 and (tmp_path / "loss_curve.png").is_file() and (tmp_path / "model.safetensors").is_file()
     import json
 
     rows = [json.loads(line) for line in log]
     assert rows[1]["ce"] < rows[0]["ce"]  # the loss falls
-    resumed = train(allegro, cfg, tmp_path, steps=60, eval_every=20, num_train_configs=64, num_val_configs=8, resume=True, progress=False)
+    resumed = train(allegro, cfg, tmp_path, steps=60, eval_every=20, num_train_configs=64, num_val_configs=8, resume=True,
+                    progress=False, **store)
     assert resumed["step"] == 60 and len((tmp_path / "train_log.jsonl").read_text().splitlines()) == 3
     assert first["step"] == 40
 
@@ -140,5 +160,115 @@ def test_paper_preset_is_table_4():
     p = PRESETS["paper"]
     assert (p.num_workspace_points, p.graph_k, p.projection_k, p.point_features, p.topology_embedding) == (8192, 16, 5, 1024, 64)
     assert p.token_dim == 1088 and (p.encoder_blocks, p.encoder_heads) == (4, 8)
+    assert (p.patch_size, p.projection_candidates) == (1, 0)  # every point a token, exact aligned kNN
     assert (p.label_embedding, p.global_latent, p.latent_hidden, p.latent_dim, p.num_classes) == ((128, 64), 1024, 512, 64, 23)
     assert (p.batch_size, p.learning_rate, p.beta_kl) == (32, 1e-5, 0.1)
+
+
+def test_training_store_is_balanced_deterministic_and_rebuilds_a_missing_shard(allegro, tmp_path):
+    from cotograsp_sdk.network.store import SHARD_SAMPLES, TrainingStore
+
+    ws = allegro.workspace(WorkspaceParams(num_points=TINY.num_workspace_points, num_configs=400))
+    data = HandDataset(allegro, ws.points, TINY, num_train=64, num_val=8, seed=0)
+    store = TrainingStore(data, 2 * SHARD_SAMPLES, root=tmp_path)
+    assert store.missing() == [0, 1]
+    store.build()
+    first = store.shard_path(1).read_bytes()
+    store.shard_path(1).unlink()
+    assert store.missing() == [1]
+    store.build()
+    assert store.shard_path(1).read_bytes() == first  # resumable: the same shard again
+    samples = store.load()
+    assert len(samples) == 2 * SHARD_SAMPLES
+    counts = torch.bincount(samples.arrays["slots"].long(), minlength=21)[data.valid_slots]
+    assert counts.max() - counts.min() <= 2  # every topology valid on the hand, equally often
+    b = samples.batch(torch.arange(4))
+    assert b.points.dtype == torch.float32 and b.geometry.graph.shape == (4, TINY.num_input_points, TINY.graph_k)
+    # The stored geometry is what the model would compute itself.
+    geo = ContactTopologyNet(TINY).input_geometry(b.points, ws.points)
+    assert (geo.graph[..., 0] == b.geometry.graph[..., 0]).float().mean() > 0.99
+    # Without stored geometry (GPU training) the model computes it; a store of its own.
+    bare = TrainingStore(data, SHARD_SAMPLES, root=tmp_path, geometry=False)
+    assert bare.folder != store.folder
+    bare.build()
+    nb = bare.load().batch(torch.arange(2))
+    assert nb.geometry is None
+    assert ContactTopologyNet(TINY)(nb.points, nb.slots, ws.points, nb.labels, nb.geometry)[0].shape[:2] == (2, TINY.num_workspace_points)
+    # Another data config is another store, not a misread one.
+    other = TrainingStore(HandDataset(allegro, ws.points, preset("tiny", graph_k=4), 64, 8, 0), SHARD_SAMPLES, root=tmp_path)
+    assert other.folder != store.folder
+
+
+def test_corrupted_inputs_stay_on_the_surface_side_they_show(allegro):
+    from cotograsp_sdk.network.data import NOISE_MAX_M, corrupt
+
+    h = allegro.handprint.at(allegro.model, allegro.model.pose("straight")[None])[0]
+    g = torch.Generator().manual_seed(3)
+    for _ in range(5):
+        p = corrupt(h, 300, g)
+        assert p.shape == (300, 6)
+        torch.testing.assert_close(p[:, 3:].norm(dim=-1), torch.ones(300))
+        # every corrupted point lies within a few noise sigmas of a handprint point
+        assert torch.cdist(p[:, :3], h[:, :3]).min(1).values.max() < 5 * NOISE_MAX_M
+
+
+def test_an_older_architecture_is_refused_with_a_retrain_hint(allegro, tmp_path):
+    import json
+
+    save_model(tmp_path, ContactTopologyNet(TINY), {"hand": "allegro", "spec_hash": allegro.embodiment.spec_hash, "num_classes": 23})
+    meta = json.loads((tmp_path / "model.json").read_text())
+    del meta["config"]["architecture"]  # what a checkpoint of architecture 1 looks like
+    (tmp_path / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(CheckpointMismatchError, match="architecture 1.*retrain"):
+        load_model(tmp_path / "model.safetensors", "allegro", allegro.embodiment.spec_hash, 23)
+
+
+def test_train_on_two_processes_with_ddp(tmp_path):
+    """`coto train --nproc 2`: two gloo ranks on CPU, one global batch split between them."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "COTO_HOME": str(tmp_path / "home")}
+    out = tmp_path / "run"
+    res = subprocess.run([sys.executable, "-m", "cotograsp_cli.main", "train", "--hand", "allegro", "--preset", "tiny",
+                          "--steps", "6", "--eval-every", "3", "--store-samples", "512", "--nproc", "2", "--out", str(out),
+                          "--json"], capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = [json.loads(line) for line in (out / "train_log.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [3, 6] and rows[-1]["samples_seen"] == 6 * TINY.batch_size
+    meta = json.loads((out / "model.json").read_text())
+    assert meta["processes"] == 2 and meta["steps"] == 6
+    load_model(out / "model.safetensors", "allegro", meta["spec_hash"], 23)
+    assert json.loads(res.stdout)["checkpoint"].endswith("model.safetensors")
+
+
+def test_opposition_scores_zones_that_face_each_other():
+    from cotograsp_sdk.network.data import opposition
+
+    zone = torch.tensor([1, 1, 2, 2])
+    facing = torch.tensor([[[0, 0, 0, 0, 0, 1], [0.01, 0, 0, 0, 0, 1], [0, 0, 0.05, 0, 0, -1], [0.01, 0, 0.05, 0, 0, -1]]])
+    away = facing.clone()
+    away[..., 3:] *= -1
+    scores = opposition(torch.cat([facing, away]).float(), zone, [frozenset({1, 2}), frozenset({1})], 23)
+    torch.testing.assert_close(scores, torch.tensor([[1.0, 0.0], [-1.0, 0.0]]))
+
+
+def test_realising_configurations_are_drawn_for_their_topology(tiny_data):
+    from cotograsp_sdk.network.data import REALISING_TOP_FRACTION, opposition, topology_index
+
+    best = tiny_data.realising()
+    k = int(len(tiny_data.train_q) * REALISING_TOP_FRACTION)
+    assert best.shape[1] == k
+    slot = topology_index(21)
+    g = torch.Generator().manual_seed(0)
+    always = tiny_data.pick_configs(torch.full((20,), slot), g, 1.0)
+    assert set(always.tolist()) <= set(best[slot].tolist())
+    never = tiny_data.pick_configs(torch.full((200,), slot), g, 0.0)
+    assert not set(never.tolist()) <= set(best[slot].tolist())
+    # The kept ones score higher than the pool on average.
+    zones = [frozenset(tiny_data.masks[slot].nonzero().flatten().tolist())]
+    H = tiny_data.hand.handprint.at(tiny_data.hand.model, tiny_data.train_q)
+    s = opposition(H, tiny_data.hand.handprint.zone, zones, 23)[:, 0]
+    assert s[best[slot]].mean() > s.mean()

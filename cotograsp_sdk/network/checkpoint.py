@@ -30,7 +30,11 @@ WORKSPACE_NAME = "workspace.npy"
 def save_workspace(folder: Path, points: torch.Tensor) -> None:
     import numpy as np
 
-    atomic_write(folder / WORKSPACE_NAME, lambda tmp: np.save(open(tmp, "wb"), points.numpy().astype("float32")))
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            np.save(f, points.numpy().astype("float32"))
+
+    atomic_write(folder / WORKSPACE_NAME, write)
 
 
 def load_workspace(weights: Path) -> torch.Tensor | None:
@@ -72,6 +76,9 @@ def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int |
             f"not {hand_name!r} (spec {spec_hash}); retrain with `coto train --hand {hand_name}`")
     try:
         cfg = NetworkConfig.from_dict(meta["config"])
+    except CheckpointMismatchError as err:
+        raise CheckpointMismatchError(f"checkpoint {weights} was trained with {err}; retrain with "
+                                      f"`coto train --hand {hand_name}`") from None
     except (CotoError, TypeError) as err:
         raise CotoError(f"checkpoint record {weights.with_name(META_NAME)}: {err}") from None
     if num_classes is not None and cfg.num_classes != num_classes:

@@ -22,12 +22,15 @@ def evaluate(model, dataset, batch_size: int = 16) -> dict:
     """Per-point accuracy, mean IoU over zones (background excluded), label-consistency pass
     rate (predicted zone set vs the template's zone set), with z ~ N(0, I) as at inference."""
     model.eval()
+    device = next(model.parameters()).device
+    workspace = dataset.workspace.to(device)
     correct = total = 0
     inter = torch.zeros(model.cfg.num_classes)
     union = torch.zeros(model.cfg.num_classes)
     consistent = samples = 0
+    per_slot: dict[int, list[int]] = {}
     for points, slots, labels in dataset.validation_batches(batch_size):
-        pred = model(points, slots, dataset.workspace).argmax(-1)
+        pred = model(points.to(device), slots.to(device), workspace).argmax(-1).cpu()
         correct += int((pred == labels).sum())
         total += labels.numel()
         for c in range(1, model.cfg.num_classes):
@@ -36,8 +39,10 @@ def evaluate(model, dataset, batch_size: int = 16) -> dict:
             union[c] += float((p | t).sum())
         for b in range(len(pred)):
             template = set(torch.nonzero(dataset.masks[slots[b]]).flatten().tolist())
-            consistent += label_consistent(zone_set(pred[b]), template)
+            ok = label_consistent(zone_set(pred[b]), template)
+            consistent += ok
             samples += 1
+            per_slot.setdefault(int(slots[b]), []).append(ok)
     present = union > 0
     model.train()
     return {
@@ -45,4 +50,6 @@ def evaluate(model, dataset, batch_size: int = 16) -> dict:
         "mean_iou": float((inter[present] / union[present]).mean()) if present.any() else 0.0,
         "label_consistency": consistent / max(samples, 1),
         "samples": samples,
+        # template slot index -> pass rate (M1 is slot 0), for per-topology and per-group views
+        "label_consistency_per_slot": {k: sum(v) / len(v) for k, v in sorted(per_slot.items())},
     }

@@ -72,9 +72,9 @@ class ContactPredictor:
             torch.randint(len(points), (n,), generator=generator)
         cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(T, -1, -1)
         slots = torch.tensor([topology_index(int(i[1:])) for i in ids])
-        tokens = self.model.tokens(cloud, slots, self.workspace).repeat_interleave(S, dim=0)
+        encoding = self.model.encode(cloud, slots, self.workspace).repeat(S)
         z = torch.randn(T * S, self.cfg.latent_dim, generator=generator)
-        logits = self.model.decode(tokens, z)
+        logits = self.model.decode(encoding, z)
         # Zones the hand does not have cannot be predicted (the topology's zones are not
         # imposed: whether the network respects them is what the label check tests).
         logits[..., ~self.hand_classes] = float("-inf")

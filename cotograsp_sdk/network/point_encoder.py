@@ -4,7 +4,9 @@ The kNN graph (K on xyz) is built once and reused by every EdgeConv layer. Each 
 is one linear map of the edge feature [x_i, x_j - x_i] followed by LeakyReLU and a
 max over neighbours. Since LeakyReLU is increasing, max_j act(W1 x_i + W2 (x_j - x_i))
 = act((W1 - W2) x_i + max_j W2 x_j) exactly, so a layer costs per-point matmuls and a
-gathered max instead of an (N, K, C) tensor of edge features.
+gathered max instead of an (N, K, C) tensor of edge features. The gather is a row index
+into the flattened batch and the max is `max(dim).values`: its backward sends each
+gradient to the one arg-max row, 1.7x faster on CPU than gather + amax (which splits ties).
 """
 
 from __future__ import annotations
@@ -30,8 +32,8 @@ class EdgeConv(nn.Module):
         """x: (B, N, C_in); graph: (B, N, K) -> (B, N, C_out)."""
         b = self.neighbour_part(x)  # (B, N, C_out)
         B, N, K = graph.shape
-        gathered = torch.gather(b, 1, graph.reshape(B, N * K, 1).expand(B, N * K, b.shape[-1]))
-        m = gathered.view(B, N, K, -1).amax(dim=2)
+        rows = (graph + torch.arange(B, device=graph.device)[:, None, None] * N).reshape(-1)
+        m = b.reshape(B * N, -1)[rows].view(B, N, K, -1).max(dim=2).values
         return self.norm(nn.functional.leaky_relu(self.self_part(x) + m, 0.2))
 
 
@@ -46,8 +48,10 @@ class PointEncoder(nn.Module):
         self.layers = nn.ModuleList(EdgeConv(a, b) for a, b in zip(widths[:-1], widths[1:]))
         self.project = nn.Sequential(nn.Linear(sum(edge_layers), out_features), nn.LayerNorm(out_features))
 
-    def forward(self, points: Tensor) -> Tensor:
-        graph = knn_graph(points[..., :3], self.k)
+    def forward(self, points: Tensor, graph: Tensor | None = None) -> Tensor:
+        """points (B, N, 6); graph (B, N, K) from `knn_graph` when precomputed (training store)."""
+        if graph is None:
+            graph = knn_graph(points[..., :3], self.k)
         feats, x = [], points
         for layer in self.layers:
             x = layer(x, graph)

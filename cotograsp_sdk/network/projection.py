@@ -9,20 +9,25 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
-from cotograsp_sdk.ops.aligned_distance import aligned_distance
+from cotograsp_sdk.ops.aligned_knn import aligned_knn
 
 
 class WorkspaceProjection(nn.Module):
-    def __init__(self, k: int, gamma: float, length_m: float):
+    def __init__(self, k: int, gamma: float, length_m: float, candidates: int | None = None):
         super().__init__()
-        self.k, self.gamma, self.length_m = k, gamma, length_m
+        self.k, self.gamma, self.length_m, self.candidates = k, gamma, length_m, candidates
 
-    def forward(self, points: Tensor, feats: Tensor, workspace: Tensor) -> Tensor:
-        """points: (B, N, 6) xyz + normal, palm frame, metres; feats: (B, N, F);
-        workspace: (W, 3) palm frame -> (B, W, F)."""
+    def neighbours(self, points: Tensor, workspace: Tensor) -> tuple[Tensor, Tensor]:
+        """Aligned distances (B, W, k) metres and indices (B, W, k) into the N input points."""
         with torch.no_grad():
-            D = aligned_distance(points[..., :3], points[..., 3:], workspace.expand(points.shape[0], -1, -1), self.gamma)
-            D, idx = D.transpose(1, 2).contiguous().topk(self.k, dim=-1, largest=False)  # (B, W, k)
+            return aligned_knn(points[..., :3], points[..., 3:], workspace, self.k, self.gamma, self.candidates)
+
+    def forward(self, points: Tensor, feats: Tensor, workspace: Tensor,
+                neighbours: tuple[Tensor, Tensor] | None = None) -> Tensor:
+        """points: (B, N, 6) xyz + normal, palm frame, metres; feats: (B, N, F);
+        workspace: (W, 3) palm frame; neighbours: `neighbours(points, workspace)` when
+        precomputed (training store) -> (B, W, F)."""
+        D, idx = neighbours if neighbours is not None else self.neighbours(points, workspace)
         weights = torch.exp(-D / self.length_m)  # (B, W, k)
         B, W, k = idx.shape
         f = torch.gather(feats, 1, idx.reshape(B, W * k, 1).expand(B, W * k, feats.shape[-1])).view(B, W, k, -1)

@@ -1,10 +1,16 @@
-"""`coto train`: ELBO training of the contact network for one hand, resumable.
+"""`coto train`: ELBO training of the contact network for one hand, resumable, on one or
+more processes (network/distributed.py), on CPU or CUDA.
 
 Output folder:
     state.pt            resume state (weights, optimiser, schedule, history), weights_only
-    model.safetensors   + model.json: the latest checkpoint (what the SDK loads)
-    train_log.jsonl     one line per evaluation
-    loss_curve.png      training loss and validation metrics
+    model.safetensors   + model.json + workspace.npy: the latest checkpoint (what the SDK loads)
+    train_log.jsonl     one line per evaluation: step, samples seen, samples/s, losses, validation
+    loss_curve.png      training loss and validation metrics against samples seen
+    snapshots/          with snapshots=True: every evaluated checkpoint, by samples seen
+
+Training samples come from the training store (network/store.py), built on first use.
+A step is one global batch of cfg.batch_size samples, split evenly over the processes, so
+a schedule means the same thing on 1 or N processes.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -19,18 +26,24 @@ import torch
 from tqdm import tqdm
 
 from cotograsp_sdk import __version__
+from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.io import atomic_write_text
 from cotograsp_sdk.network.checkpoint import load_training_state, save_model, save_training_state, save_workspace
 from cotograsp_sdk.network.config import NetworkConfig
 from cotograsp_sdk.network.data import HandDataset
+from cotograsp_sdk.network.distributed import Distributed
 from cotograsp_sdk.network.evaluate import evaluate
 from cotograsp_sdk.network.model import ContactTopologyNet, elbo_loss
+from cotograsp_sdk.network.store import TrainingStore
 
 #: Warm-up steps of the learning-rate schedule (then cosine decay to 5 %).
 WARMUP_STEPS = 100
 MIN_LR_FRACTION = 0.05
+#: Stored training samples (~43 KB each at the cpu preset: 1.4 GB). At ~90 samples/s an
+#: hour of training sees each about 10 times.
+DEFAULT_STORE_SAMPLES = 32_768
 
 
 def workspace_params(cfg: NetworkConfig) -> WorkspaceParams:
@@ -45,15 +58,44 @@ def _commit() -> str:
         return "unknown"
 
 
+def batch_indices(step: int, num_samples: int, batch_size: int, seed: int) -> torch.Tensor:
+    """The global batch of `step`: epoch e is a seeded permutation of the stored samples, so
+    any step is reproducible without replaying the ones before it (resume)."""
+    per_epoch = max(1, num_samples // batch_size)
+    epoch, j = divmod(step, per_epoch)
+    perm = torch.randperm(num_samples, generator=torch.Generator().manual_seed(seed * 7919 + epoch))
+    return perm[j * batch_size:(j + 1) * batch_size]
+
+
 def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int = 200, num_train_configs: int = 20_000,
           num_val_configs: int = 256, seed: int = 0, resume: bool = False, max_minutes: float | None = None,
-          progress: bool = True) -> dict:
+          progress: bool = True, store_samples: int = DEFAULT_STORE_SAMPLES, augment: bool = True,
+          ctx: Distributed = Distributed(), store_root: Path | None = None, realising_fraction: float = 0.0,
+          snapshots: bool = False) -> dict:
+    """Train (or resume) and return the last evaluation row. snapshots: also keep every
+    evaluated checkpoint under OUT/snapshots/<samples seen>/ (for learning curves of probes)."""
+    if cfg.batch_size % ctx.world:
+        raise CotoError(f"batch size {cfg.batch_size} does not split over {ctx.world} processes; "
+                        f"use --nproc dividing {cfg.batch_size}")
     torch.manual_seed(seed)
     out.mkdir(parents=True, exist_ok=True)
     ws = hand.workspace(workspace_params(cfg))
     data = HandDataset(hand, ws.points, cfg, num_train_configs, num_val_configs, seed)
-    model = ContactTopologyNet(cfg)
-    opt = torch.optim.AdamW(model.parameters(), lr=cfg.learning_rate, weight_decay=1e-4)
+    # On CPU the input geometry costs as much as a step, so it is stored; a GPU computes it.
+    store = TrainingStore(data, store_samples, augment, store_root, realising_fraction, geometry=ctx.device == "cpu")
+    # Messages go to stderr with the bar, so `--json` keeps stdout for the result.
+    log = (lambda msg: tqdm.write(msg, file=sys.stderr)) if (progress and ctx.is_main) else (lambda msg: None)
+    if store.missing():
+        log(f"building the training store {store.folder} ({len(store.missing())} of {store.num_shards} shards, "
+            f"{ctx.world} process(es)); later runs reuse it")
+        store.build(ctx.rank, ctx.world, lambda d, n: log(f"  shard {d}/{n} (rank {ctx.rank})"))
+    ctx.barrier()
+    samples = store.load()
+
+    model = ContactTopologyNet(cfg).to(ctx.device)
+    workspace = ws.points.to(ctx.device)
+    # fused: one kernel for every parameter (9 vs 22 ms per CPU step with the clip below)
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.learning_rate, weight_decay=1e-4, fused=True)
 
     def lr_at(step: int) -> float:
         if step < WARMUP_STEPS:
@@ -71,40 +113,60 @@ def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int
         opt.load_state_dict(st["optimizer"])
         sched.load_state_dict(st["scheduler"])
         start, history = int(st["step"]), list(st["history"])
+    net = torch.nn.parallel.DistributedDataParallel(model) if ctx.active else model
     meta = {"hand": hand.name, "spec_hash": hand.embodiment.spec_hash, "num_classes": cfg.num_classes,
             "workspace": {"num_points": ws.params.num_points, "num_configs": ws.params.num_configs, "seed": ws.params.seed},
             "sdk_version": __version__, "commit": _commit(), "seed": seed, "num_train_configs": num_train_configs,
-            "num_val_configs": num_val_configs}
-    save_workspace(out, ws.points)
+            "num_val_configs": num_val_configs, "store_samples": len(samples), "augment": augment,
+            "realising_fraction": realising_fraction,
+            "processes": ctx.world, "device": ctx.device}
+    if ctx.is_main:
+        save_workspace(out, ws.points)
     t0 = time.time()
-    bar = tqdm(range(start, steps), initial=start, total=steps, disable=not progress, desc=f"train {hand.name}")
+    seen_before = history[-1]["samples_seen"] if history and "samples_seen" in history[-1] else start * cfg.batch_size
+    bar = tqdm(range(start, steps), initial=start, total=steps, disable=not (progress and ctx.is_main),
+               desc=f"train {hand.name}", unit="step")
     running = None
-    step = start
+    eval_seconds = 0.0  # excluded from samples/s, which measures training alone
     for step in bar:
-        points, slots, labels = data.train_batch(step)
-        logits, mu, logvar = model(points, slots, ws.points, labels)
-        loss, info = elbo_loss(logits, labels, mu, logvar, cfg)
+        index = batch_indices(step, len(samples), cfg.batch_size, seed)[ctx.rank::ctx.world]
+        b = samples.batch(index, ctx.device)
+        logits, mu, logvar = net(b.points, b.slots, workspace, b.labels, b.geometry)
+        loss, info = elbo_loss(logits, b.labels, mu, logvar, cfg)
         opt.zero_grad()
         loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0, foreach=True)
         opt.step()
         sched.step()
         running = info["loss"] if running is None else 0.98 * running + 0.02 * info["loss"]
         bar.set_postfix(loss=f"{running:.3f}", ce=f"{info['ce']:.3f}", kl=f"{info['kl']:.2f}")
         done = step + 1
-        out_of_time = max_minutes is not None and (time.time() - t0) / 60 > max_minutes
+        out_of_time = ctx.agree(max_minutes is not None and (time.time() - t0) / 60 > max_minutes)
         if done % eval_every == 0 or done == steps or out_of_time:
-            metrics = evaluate(model, data)
-            row = {"step": done, "loss": running, "ce": info["ce"], "kl": info["kl"], "lr": sched.get_last_lr()[0],
-                   "elapsed_s": round(time.time() - t0, 1), **metrics}
-            history.append(row)
-            bar.write(json.dumps(row))
-            save_training_state(state_path, model, opt, sched, done, history)
-            save_model(out, model, {**meta, "steps": done, "validation": metrics, "train_seconds_this_run": row["elapsed_s"]})
-            atomic_write_text(out / "train_log.jsonl", "".join(json.dumps(h) + "\n" for h in history))
-            _plot(out / "loss_curve.png", history, hand.name)
+            t_eval = time.time()
+            if ctx.is_main:
+                elapsed = time.time() - t0
+                metrics = evaluate(model, data)
+                seen = seen_before + (done - start) * cfg.batch_size
+                rate = (done - start) * cfg.batch_size / max(elapsed - eval_seconds, 1e-9)
+                row = {"step": done, "samples_seen": seen, "samples_per_s": round(rate, 1),
+                       "loss": running, "ce": info["ce"], "kl": info["kl"], "lr": sched.get_last_lr()[0],
+                       "elapsed_s": round(elapsed, 1), **metrics}
+                history.append(row)
+                log(json.dumps(row))
+                save_training_state(state_path, model, opt, sched, done, history)
+                record = {**meta, "steps": done, "samples_seen": seen, "validation": metrics,
+                          "train_seconds_this_run": row["elapsed_s"]}
+                save_model(out, model, record)
+                if snapshots:
+                    save_model(out / "snapshots" / f"{seen:09d}", model, record)
+                    save_workspace(out / "snapshots" / f"{seen:09d}", ws.points)
+                atomic_write_text(out / "train_log.jsonl", "".join(json.dumps(h) + "\n" for h in history))
+                _plot(out / "loss_curve.png", history, hand.name)
+            ctx.barrier()
+            eval_seconds += time.time() - t_eval
         if out_of_time:
-            bar.write(f"stopped after {max_minutes} min at step {done}; resume with --resume")
+            log(f"stopped after {max_minutes} min at step {done}; resume with --resume")
             break
     return history[-1] if history else {}
 
@@ -113,16 +175,16 @@ def _plot(path: Path, history: list[dict], name: str) -> None:
     from cotograsp_sdk.viz import plt, save_figure
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
-    s = [h["step"] for h in history]
+    s = [h.get("samples_seen", h["step"]) for h in history]
     a.plot(s, [h["loss"] for h in history], label="loss (EMA)")
     a.plot(s, [h["ce"] for h in history], label="cross-entropy")
-    a.set_xlabel("step")
+    a.set_xlabel("samples seen")
     a.legend()
     a.set_title(f"{name}: training loss")
     for key in ("point_accuracy", "mean_iou", "label_consistency"):
         b.plot(s, [h[key] for h in history], label=key)
     b.set_ylim(0, 1)
-    b.set_xlabel("step")
+    b.set_xlabel("samples seen")
     b.legend()
     b.set_title("validation (held-out configurations)")
     fig.tight_layout()
