@@ -272,3 +272,37 @@ def test_realising_configurations_are_drawn_for_their_topology(tiny_data):
     H = tiny_data.hand.handprint.at(tiny_data.hand.model, tiny_data.train_q)
     s = opposition(H, tiny_data.hand.handprint.zone, zones, 23)[:, 0]
     assert s[best[slot]].mean() > s.mean()
+
+
+@pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="reads /proc")
+def test_ddp_ranks_die_with_a_killed_coto_train(tmp_path):
+    """SIGKILL of `coto train --nproc 2` alone: its two ranks must not train on."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from test_dataset import _alive, _children
+
+    env = {**os.environ, "COTO_HOME": str(tmp_path / "home")}
+    proc = subprocess.Popen([sys.executable, "-m", "cotograsp_cli.main", "train", "--hand", "allegro", "--preset", "tiny",
+                             "--steps", "100000", "--store-samples", "512", "--nproc", "2", "--out", str(tmp_path / "run")],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    try:
+        deadline, ranks = time.time() + 300, []
+        while time.time() < deadline and len(ranks) < 2:
+            time.sleep(0.5)
+            ranks = [c for c in _children(proc.pid) if "spawn_main" in Path(f"/proc/{c}/cmdline").read_bytes().decode(errors="replace")]
+        assert len(ranks) == 2, "coto train --nproc 2 started no ranks"
+        time.sleep(2)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        deadline = time.time() + 15
+        while time.time() < deadline and any(_alive(r) for r in ranks):
+            time.sleep(0.2)
+        assert not any(_alive(r) for r in ranks), "a rank outlived coto train"
+    finally:
+        if proc.poll() is None:
+            proc.kill()

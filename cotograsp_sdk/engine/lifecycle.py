@@ -14,10 +14,12 @@ PARENT_POLL_S = 1.0
 _PR_SET_PDEATHSIG = 1
 
 
-def die_with_parent() -> None:
+def die_with_parent(parent: int | None = None) -> None:
     """Call first thing in a worker. On Linux the kernel sends SIGKILL when the parent dies
-    (prctl PR_SET_PDEATHSIG); everywhere a daemon thread also polls the parent pid."""
-    parent = os.getppid()
+    (prctl PR_SET_PDEATHSIG); everywhere a daemon thread also polls the parent pid.
+    parent: the pid the worker was started by, when the caller knows it (a worker that
+    imports for seconds first may already have been orphaned when it gets here)."""
+    parent = os.getppid() if parent is None else parent
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)

@@ -72,7 +72,10 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _child(local_rank: int, world: int, port: int, fn: Callable, args: tuple) -> None:
+def _child(local_rank: int, world: int, port: int, parent: int, fn: Callable, args: tuple) -> None:
+    from cotograsp_sdk.engine.lifecycle import die_with_parent
+
+    die_with_parent(parent)  # a killed `coto train` must not leave ranks training on
     os.environ.update({"RANK": str(local_rank), "LOCAL_RANK": str(local_rank), "WORLD_SIZE": str(world),
                        "MASTER_ADDR": "127.0.0.1", "MASTER_PORT": str(port)})
     try:
@@ -88,7 +91,7 @@ def launch(nproc: int, fn: Callable, *args) -> None:
     import torch.multiprocessing as mp
 
     try:
-        mp.spawn(_child, args=(nproc, _free_port(), fn, args), nprocs=nproc, join=True)
+        mp.spawn(_child, args=(nproc, _free_port(), os.getpid(), fn, args), nprocs=nproc, join=True)
     except mp.ProcessRaisedException as err:
         last = [line for line in str(err).strip().splitlines() if line.strip()][-1]
         raise CotoError(f"training process failed: {last.split(': ', 1)[-1]}") from None
