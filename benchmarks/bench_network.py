@@ -182,7 +182,7 @@ def main() -> None:
     ap.add_argument("--poses", type=int, default=POSES_PER_TOPOLOGY, help="pose-sampler poses per object and topology")
     ap.add_argument("--weights", help="probe this checkpoint instead of the shipped one (one hand only)")
     ap.add_argument("--probe-only", action="store_true", help="skip the speed measurements")
-    ap.add_argument("--out", default="benchmarks/results/network.json")
+    ap.add_argument("--out", default="benchmarks/results/network/network.json")
     ap.add_argument("--_speed", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args._speed:
