@@ -79,7 +79,8 @@ class TrainingStore:
 
     def build(self, rank: int = 0, world: int = 1, progress=None) -> None:
         """Build this rank's missing shards; `progress(done, total)` after each."""
-        atomic_write_json(self.folder / "store.json", self.key) if rank == 0 else None
+        if rank == 0:
+            atomic_write_json(self.folder / "store.json", self.key)
         mine = [i for i in self.missing() if i % world == rank]
         for done, i in enumerate(mine, 1):
             self._build_shard(i)
