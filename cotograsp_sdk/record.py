@@ -77,6 +77,10 @@ class SimulationRecord(RecordModel):
     penetration_m: Finite = 0.0
     contacts: int = 0
     pregrasp_opening: Finite = 0.0
+    closing_fingers: int = 0  # fingers the force-limited closing moved onto the object
+    approach_displacement_m: Finite = 0.0  # the object moved this far (placed -> grasp reached)
+    closing_displacement_m: Finite = 0.0  # ... and this far by the end of closing, before any push
+    closed_joints: list[Finite] = []  # radians, spec joint order, after closing and settling
     wall_s: Finite = 0.0
 
 

@@ -114,9 +114,12 @@ class PoseSampling(StrictModel):
 
 
 class Squeeze(StrictModel):
-    """Execution aid (seed section J): contact links pushed towards the object's centre."""
+    """How the hand closes on the object: the physics check's force-limited closing, and the
+    record's squeezed joints (seed section J: contact links pushed towards the object's centre)."""
 
-    distance_m: float = Field(0.01, ge=0, le=0.05)
+    distance_m: float = Field(0.01, ge=0, le=0.05, description="squeezed joints: contacts pushed this far inwards")
+    contact_force_n: float = Field(5.0, gt=0, le=100, description="force each closing finger presses with "
+                                   "(capped by the URDF efforts); 5 N holds 0.98 N at friction 0.6 with margin")
     approach_distance_m: float = Field(0.10, ge=0, description="pre-grasp offset back along the palm normal")
 
 

@@ -34,6 +34,17 @@ PREGRASP_OPENING = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 PREGRASP_MAX_OVERLAP_M = 0.001
 #: Joint speed limit (rad/s) for URDF joints that declare none (velocity="0").
 DEFAULT_MAX_JOINT_SPEED = 3.0
+#: Closing: fingers with a link this close to the object at the grasp close onto it (metres):
+#: in the dev grasps a thumb meant to touch was left 2-14 mm off; farther fingers are not
+#: part of the grasp.
+CLOSING_REACH_M = 0.02
+#: Each closing finger's target lies this far past the object's surface (metres): far enough
+#: that the torque cap, not the target, sets the force; close enough that a finger whose
+#: opposite one yields under a push stops within 1 cm (the success test allows 2 cm).
+CLOSING_PRESS_M = 0.005
+#: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
+#: still holds its position against friction.
+MIN_CLOSING_TORQUE_NM = 0.05
 #: Position-control gains (unitless in pybullet; the effort cap limits grip strength).
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 
@@ -48,6 +59,10 @@ class SimResult:
     penetration_m: float = 0.0  # deepest hand-object contact after settling
     contacts: int = 0
     pregrasp_opening: float = 0.0  # PREGRASP_OPENING used: 0 = the grasp q, 1 = the open pose
+    closing_fingers: int = 0  # fingers the force-limited closing moved onto the object
+    approach_displacement_m: float = 0.0  # object moved from where it was placed, pre-grasp -> grasp
+    closing_displacement_m: float = 0.0  # ... up to the end of closing and settling (before any push)
+    closed_joints: list = field(default_factory=list)  # radians, spec order, after closing and settling
     wall_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -106,11 +121,14 @@ class HandSimulator:
                 pairs.append((link, parent[up]))
         return pairs
 
-    def _set_targets(self, q: np.ndarray) -> None:
+    def _set_targets(self, q: np.ndarray, caps: np.ndarray | None = None) -> None:
+        """Position targets (spec order), each joint's torque capped by `caps` (N m; default: the
+        URDF efforts)."""
         # Per joint, to pass the URDF's velocity limit: without it the light finger links of a
         # hand reached hundreds of rad/s within a few steps, tunnelled into the object and the
         # solver answered with 10^5 N contact forces.
-        for i, target, effort, speed in zip(self.joint_ids, q, self.efforts, self.speeds):
+        caps = self.efforts if caps is None else caps
+        for i, target, effort, speed in zip(self.joint_ids, q, caps, self.speeds):
             p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=effort,
                                     positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN, maxVelocity=speed,
                                     physicsClientId=self.client)
@@ -178,8 +196,55 @@ class HandSimulator:
             widest = max(widest, PREGRASP_OPENING[k])
         return q_pre, widest
 
+    def _movable_columns(self) -> dict[int, int]:
+        """pybullet joint index -> its column in calculateJacobian (movable joints, in body order)."""
+        c, cols = self.client, {}
+        for i in range(p.getNumJoints(self.body, physicsClientId=c)):
+            if p.getJointInfo(self.body, i, physicsClientId=c)[2] != p.JOINT_FIXED:
+                cols[i] = len(cols)
+        return cols
+
+    def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        """The force-limited closing (module docstring): per joint (spec order) a position target
+        and a torque cap (N m). Fingers with a link within CLOSING_REACH_M of the object close: the
+        finger's nearest point moves along the line to the object, its target the gap plus
+        CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the hand's
+        contact force (squeeze.contact_force_n) on that point. Other fingers hold q_now at full
+        effort. Returns targets, caps and the number of closing fingers."""
+        c = self.client
+        force = self.hand.spec.squeeze.contact_force_n
+        targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
+        cols = self._movable_columns()
+        all_q = [p.getJointState(self.body, i, physicsClientId=c)[0] for i in cols]
+        near = p.getClosestPoints(self.body, obj, CLOSING_REACH_M, physicsClientId=c)
+        closing = 0
+        for links, joints in self._fingers():
+            mine = [cp for cp in near if cp[3] in links]
+            if not mine or not joints:
+                continue
+            cp = min(mine, key=lambda x: x[8])  # the finger's nearest point to the object
+            link, on_hand, on_object, gap = cp[3], np.asarray(cp[5]), np.asarray(cp[6]), cp[8]
+            u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
+            com, com_orn = p.getLinkState(self.body, link, physicsClientId=c)[:2]
+            R = np.asarray(p.getMatrixFromQuaternion(com_orn)).reshape(3, 3)
+            local = R.T @ (on_hand - np.asarray(com))  # calculateJacobian wants the COM frame
+            J, _ = p.calculateJacobian(self.body, link, local.tolist(), all_q, [0.0] * len(all_q), [0.0] * len(all_q),
+                                       physicsClientId=c)
+            J = np.asarray(J)[:, [cols[self.joint_ids[k]] for k in joints]]  # (3, n) this finger's joints
+            g = J.T @ u  # joint-space direction that moves the point into the object
+            move = J @ g
+            if np.linalg.norm(move) < 1e-9:
+                continue
+            travel = max(gap, 0.0) + CLOSING_PRESS_M
+            targets[joints] = np.clip(q_now[joints] + g * travel / np.linalg.norm(move), lower[joints], upper[joints])
+            # The torque a force `force` at the contact point exerts about each joint (|J_j| is the
+            # joint's lever arm); never above the URDF's effort.
+            caps[joints] = np.minimum(caps[joints], np.maximum(force * np.linalg.norm(J, axis=0), MIN_CLOSING_TORQUE_NM))
+            closing += 1
+        return targets, caps, closing
+
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
-            proto: Protocol, initial_penetration_m: float) -> SimResult:
+            proto: Protocol, initial_penetration_m: float, closing: str = "force") -> SimResult:
         t0 = time.perf_counter()
         if initial_penetration_m > proto.max_initial_penetration_m:
             return SimResult(False, f"initial penetration {initial_penetration_m * 1000:.1f} mm > "
@@ -211,13 +276,28 @@ class HandSimulator:
             return True
 
         n_close = int(proto.close_s / dt)
-        for k in range(1, 11):  # ramp the targets: pre-grasp -> grasp -> squeeze
+        placed = np.asarray(T_palm_object[:3, 3])
+
+        def moved_m() -> float:
+            return float(np.linalg.norm(np.subtract(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0], placed)))
+
+        for k in range(1, 11):  # ramp the targets: pre-grasp -> grasp
             self._set_targets(q_pre + (q - q_pre) * k / 10)
             step(n_close // 10)
-        for k in range(1, 11):
-            self._set_targets(q + (q_squeeze - q) * k / 10)
-            step(n_close // 10)
+        res.approach_displacement_m = moved_m()
+        if closing == "force":
+            q_reached = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
+            targets, caps, res.closing_fingers = self._closing(obj, q_reached, lower, upper)
+            for k in range(1, 11):
+                self._set_targets(q_reached + (targets - q_reached) * k / 10, caps)
+                step(n_close // 10)
+        else:  # "squeeze": the record's squeezed joints at full effort (seed section J)
+            for k in range(1, 11):
+                self._set_targets(q + (q_squeeze - q) * k / 10)
+                step(n_close // 10)
         step(int(proto.settle_s / dt))
+        res.closing_displacement_m = moved_m()
+        res.closed_joints = [round(float(p.getJointState(self.body, i, physicsClientId=c)[0]), 5) for i in self.joint_ids]
         pos0, orn0 = p.getBasePositionAndOrientation(obj, physicsClientId=c)
         contacts = p.getContactPoints(self.body, obj, physicsClientId=c)
         res.contacts = len(contacts)
