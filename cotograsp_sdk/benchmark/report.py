@@ -79,6 +79,8 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
         fig.tight_layout()
         save_figure(fig, out / f"{hand}_sr_by_convexity.png")
         lines += [f"![]({hand}_sr_tc.png)", f"![]({hand}_attempted_vs_effective.png)", f"![]({hand}_sr_by_convexity.png)", ""]
+        for proto in protocols:
+            lines += _funnel_section(out, hand, proto, r[proto])
     gallery = sorted(out.glob("gallery/*.png"))
     if gallery:
         lines.append("## Gallery")
@@ -86,6 +88,42 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
     path = out / "report.md"
     atomic_write_text(path, "\n".join(lines) + "\n")
     return path
+
+
+def _funnel_section(out: Path, hand: str, proto: str, m: dict) -> list[str]:
+    """The failure funnel (metrics/funnel.py) of one hand and protocol: a table of attempts by
+    outcome and topology group, and a stacked bar per topology."""
+    from cotograsp_sdk.viz import plt, save_figure
+
+    groups = m["funnel_per_group"]
+    order = list(m["funnel"])
+    cols = sorted(groups)
+    lines = [f"**{hand}, {proto}: where attempts ended** (failure funnel, docs/metrics.md; attempts per outcome)", "",
+             "| outcome | " + " | ".join(cols) + " | all | % |", "|---|" + "---|" * (len(cols) + 2)]
+    total = sum(m["funnel"].values()) or 1
+    for o in order:
+        lines.append(f"| {o} | " + " | ".join(str(groups[g].get(o, 0)) for g in cols)
+                     + f" | {m['funnel'][o]} | {100 * m['funnel'][o] / total:.1f} |")
+    lines.append("")
+    per_topo = m["funnel_per_topology"]
+    topo = sorted(per_topo, key=lambda t: int(t[1:]) if t[1:].isdigit() else 0)
+    if topo and order:
+        fig, ax = plt.subplots(figsize=(max(6, len(topo) * 0.45), 4.2))
+        bottom = np.zeros(len(topo))
+        colours = plt.get_cmap("tab20")
+        for i, o in enumerate(order):
+            v = np.array([per_topo[t].get(o, 0) for t in topo], dtype=float)
+            ax.bar(np.arange(len(topo)), v, 0.7, bottom=bottom, label=o, color=colours(i % 20))
+            bottom += v
+        ax.set_xticks(np.arange(len(topo)), topo, rotation=90)
+        ax.set_ylabel("attempts")
+        ax.set_title(f"{hand}: where attempts ended ({proto})")
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        fig.tight_layout()
+        name = f"{hand}_funnel_{proto}.png"
+        save_figure(fig, out / name)
+        lines += [f"![]({name})", ""]
+    return lines
 
 
 def compare_rows(a: dict, b: dict) -> list[dict]:

@@ -8,6 +8,7 @@ from cotograsp_sdk.metrics.confusion import confusion
 from cotograsp_sdk.metrics.coverage import coverage
 from cotograsp_sdk.metrics.diversity import diversity
 from cotograsp_sdk.metrics.entropy import normalised_entropy
+from cotograsp_sdk.metrics.funnel import funnel
 from cotograsp_sdk.metrics.stage_rates import pass_rates, stage_seconds_per_grasp
 from cotograsp_sdk.metrics.success_rate import (sr_all_attempts, sr_by_convexity, sr_per_object, sr_per_topology,
                                                 sr_per_topology_avg)
@@ -28,6 +29,9 @@ def protocol_metrics(cells: list[Cell], protocol: str, groups: dict[str, str]) -
         "SR_per_topology": sr_t, "TC_per_topology": tc_t,
         "SR_per_group": {g: sum(v) / len(v) for g, v in per_group.items()},
         "SR_per_object": sr_per_object(cells, protocol),
+        "funnel": funnel(cells, protocol)["all"] if cells else {},
+        "funnel_per_group": funnel(cells, protocol, lambda c: groups.get(c.topology, "?")),
+        "funnel_per_topology": funnel(cells, protocol, lambda c: c.topology),
         **sr_by_convexity(cells, protocol),
     }
 

@@ -150,7 +150,9 @@ class GraspSynthesizer:
             raise NoGraspFound(
                 f"no {topo.id} grasp of {obj.path.name} found on {hand.name}: {stats.poses} poses x {draws} "
                 f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
-                f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks}. "
+                f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks} "
+                f"(refused: {stats.final_wrong_topology} wrong topology, {stats.final_penetration} penetrating, "
+                f"{stats.final_self_overlap} self-overlapping). "
                 "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
         return SynthesisResult(found, stats, prep_s, topo.id)
 
@@ -250,8 +252,12 @@ class GraspSynthesizer:
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
             engine_pen, engine_self = self._engine_overlaps(q_best[b].numpy(), T_b, geo)
-            final_ok = (topo.id in rec.tied and max(pen, phys_pen, engine_pen) <= FINAL_MAX_PENETRATION_M
-                        and engine_self <= FINAL_MAX_SELF_OVERLAP_M)
+            wrong = topo.id not in rec.tied
+            penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
+            overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
+            final_ok = not (wrong or penetrating or overlapping)
+            if not final_ok:
+                stats.refused(wrong, penetrating, overlapping)
             out.append(GraspRecord(
                 requested_topology=topo.id,
                 T_palm_objectfile=T_file.tolist(),

@@ -18,6 +18,19 @@ class Stats:
     fc_passed: int = 0
     final_checks: int = 0
     final_passed: int = 0
+    # Why the final check refused an optimised grasp (the first failing test, in this order):
+    final_wrong_topology: int = 0  # not recognised as the requested topology
+    final_penetration: int = 0  # a hand point deeper than FINAL_MAX_PENETRATION_M in the object
+    final_self_overlap: int = 0  # two hand links overlap more than FINAL_MAX_SELF_OVERLAP_M
+
+    def refused(self, wrong_topology: bool, penetrating: bool, self_overlapping: bool) -> None:
+        """Count one final-check refusal under its first failing test."""
+        if wrong_topology:
+            self.final_wrong_topology += 1
+        elif penetrating:
+            self.final_penetration += 1
+        elif self_overlapping:
+            self.final_self_overlap += 1
 
     def counts(self) -> dict[str, int]:
         return {k: v for k, v in asdict(self).items() if k != "timings_s"}

@@ -1,0 +1,40 @@
+"""Why a simulated grasp failed, as one class of the failure funnel (metrics/funnel.py).
+
+The classes follow the physics check's order (physics/simulate.py): a grasp too deep in the
+object is not simulated; then the hand closes, the object settles, and is pushed along each
+direction in turn."""
+
+from __future__ import annotations
+
+from cotograsp_sdk.physics.protocol import Protocol
+from cotograsp_sdk.record import SimulationRecord
+
+HELD = "held"
+INITIAL_PENETRATION = "initial penetration"
+LOST_CONTACT = "lost contact while closing"
+TURNED = "turned"
+CONTACT_FORCE = "contact force"
+TIME_LIMIT = "time limit"
+MOVED_PREFIX = "moved under "  # + the direction, e.g. "moved under +x"
+
+
+def physics_outcome(sim: SimulationRecord, proto: Protocol) -> str:
+    """HELD or the failure class of one simulation under `proto`."""
+    if sim.success:
+        return HELD
+    reason = sim.reason
+    if reason.startswith("initial penetration"):
+        return INITIAL_PENETRATION
+    if reason.startswith("contact force"):
+        return CONTACT_FORCE
+    if reason.startswith("over the"):
+        return TIME_LIMIT
+    # No contact left after closing and settling, or the object already left the grasp before
+    # any push: the closing lost it, whatever the first push then did.
+    if sim.contacts == 0 or sim.closing_displacement_m >= proto.max_displacement_m:
+        return LOST_CONTACT
+    if reason.startswith("turned"):
+        return TURNED
+    if reason.startswith("moved"):
+        return MOVED_PREFIX + reason.rsplit(" ", 1)[-1]
+    return reason
