@@ -92,6 +92,8 @@ class EnergyWeights(StrictModel):
     spen: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
     joint: float = Field(1.0, ge=0, allow_inf_nan=False)
     rep: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
+    wrench: float = Field(1e-3, ge=0, allow_inf_nan=False, description="E_wrench, the contact-wrench balance "
+                          "(not in the paper; used with the wrench_energy option)")
 
 
 class SelfCollision(StrictModel):

@@ -78,12 +78,14 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
 
 
 class GraspEnergy:
-    def __init__(self, hand: Hand, geometry: ObjectGeometry):
+    def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False):
+        """wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0)."""
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
         self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
         w = hand.spec.energy_weights
-        self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep}
+        self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep, "wrench": w.wrench if wrench else 0.0}
+        self.radius_m = float(geometry.obj.extents.max()) / 2
         self.tau = hand.spec.self_collision.spen_margin_m
         col = hand.collision
         self.pairs = col.pairs
@@ -120,10 +122,27 @@ class GraspEnergy:
             out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
+            out["wrench"] = self._wrench(H, torch.where(same, d2, torch.full_like(d2, 1e3)).argmin(-1), targets.mask, R, t) \
+                if self.w["wrench"] > 0 else torch.zeros_like(e_dist)
         else:
             zero = torch.zeros_like(e_dist)
-            out["spen"], out["rep"] = zero, zero
+            out["spen"], out["rep"], out["wrench"] = zero, zero, zero
         return out
+
+    def _wrench(self, H: Tensor, contact: Tensor, mask: Tensor, R: Tensor, t: Tensor) -> Tensor:
+        """E_wrench (unitless, synthesis/stable_targets.py's residual) of the hand's own contacts:
+        per target zone its handprint point nearest the target (contact (B, K) indices into
+        H (B, N, 3), palm frame), with the object's inward SDF normal there. Unit normal forces
+        that cancel are what the force-limited closing needs not to push the object away."""
+        X = torch.gather(H, 1, contact[..., None].expand(-1, -1, 3))  # (B, K, 3) palm frame
+        Xo = (X - t) @ R  # object centred frame
+        with torch.enable_grad():
+            probe = Xo if Xo.requires_grad else Xo.detach().requires_grad_(True)
+            (g,) = torch.autograd.grad(self.geo.signed_distance(probe).sum(), probe, create_graph=Xo.requires_grad)
+        inward = -torch.nn.functional.normalize(g, dim=-1) * mask[..., None]
+        force = inward.sum(1)
+        torque = torch.cross(Xo, inward, dim=-1).sum(1) / self.radius_m
+        return (force ** 2).sum(-1) + (torque ** 2).sum(-1)
 
     def total(self, terms: dict[str, Tensor]) -> Tensor:
         return sum(self.w[k] * v for k, v in terms.items())

@@ -20,6 +20,10 @@ class SynthesisOptions(BaseModel):
     force_closure: bool = Field(True, description="force-closure check of the zone contacts before optimisation")
     final_check: bool = Field(True, description="keep only optimised grasps that read as the requested topology, "
                                                 "penetrate <= 5 mm and have no self-overlap > 2 mm")
+    stable_targets: bool = Field(True, description="per zone, the predicted point that best balances the contact "
+                                                   "wrenches as its target (not the paper's barycentre)")
+    wrench_energy: bool = Field(False, description="add E_wrench (the contact-wrench balance, weight from the hand's "
+                                                   "energy_weights.wrench) to the optimisation energy")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -34,6 +38,8 @@ ABLATIONS: dict[str, dict] = {
     "no-label-check": {"label_check": False},
     "no-force-closure": {"force_closure": False},
     "no-network": {"use_network": False},
+    "no-stable-targets": {"stable_targets": False},
+    "wrench-energy": {"wrench_energy": True},
 }
 
 

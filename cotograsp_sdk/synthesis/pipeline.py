@@ -30,6 +30,7 @@ from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_co
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+from cotograsp_sdk.synthesis.stable_targets import stable_targets
 from cotograsp_sdk.synthesis.stats import Stats
 from cotograsp_sdk.tolerances import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M, SQUEEZE_CONTACT_M,
                                       SQUEEZE_LEARNING_RATE_RAD, SQUEEZE_STEPS)
@@ -118,6 +119,7 @@ class GraspSynthesizer:
         self._check_size(obj)
         torch.manual_seed(seed)
         gen = torch.Generator().manual_seed(seed)
+        rng = np.random.default_rng(seed)  # stable-target choices
         stats = Stats()
         t = time.perf_counter()
         geo = geometry if geometry is not None else ObjectGeometry(obj)
@@ -135,7 +137,7 @@ class GraspSynthesizer:
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
             accepted, attempts_left = self._candidates(want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n,
-                                                       hp, hull_n, gen, stats)
+                                                       hp, hull_n, gen, rng, stats)
             if not accepted:
                 break
             for g in self._optimise(accepted, topo, geo, obj, stats):
@@ -156,7 +158,7 @@ class GraspSynthesizer:
                 "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
         return SynthesisResult(found, stats, prep_s, topo.id)
 
-    def _candidates(self, want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n, hp, hull_n, gen, stats):
+    def _candidates(self, want, attempts_left, topo, sampler, geo, obj, cloud_p, cloud_n, hp, hull_n, gen, rng, stats):
         """Sample poses and network contacts until `want` pass the label and force-closure checks
         (or the pose budget runs out). Returns the candidates and the poses left."""
         opt = self.options
@@ -190,7 +192,7 @@ class GraspSynthesizer:
                 if not ok:
                     continue
                 t = time.perf_counter()
-                targets, normals = self._zone_targets(contacts, T_po, geo)
+                targets, normals = self._zone_targets(contacts, T_po, geo, rng)
                 fc = None
                 if opt.force_closure:
                     fc = self._force_closure(targets, normals, obj)
@@ -204,9 +206,11 @@ class GraspSynthesizer:
                 break
         return accepted, attempts_left
 
-    def _zone_targets(self, contacts, T_po, geo: ObjectGeometry):
-        """Per zone: the barycentre of its predicted points (palm frame) projected onto the object.
-        Returns zone -> point and zone -> inward normal, object centred frame."""
+    def _zone_targets(self, contacts, T_po, geo: ObjectGeometry, rng: np.random.Generator):
+        """Per zone one target on the object: with `stable_targets`, the predicted point that best
+        balances the contact wrenches (synthesis/stable_targets.py), else the barycentre of its
+        predicted points (palm frame) projected onto the object. Returns zone -> point and
+        zone -> inward normal, object centred frame."""
         T_op = np.linalg.inv(T_po)
         in_obj = {z: v.numpy() @ T_op[:3, :3].T + T_op[:3, 3] for z, v in contacts.items()}
 
@@ -214,6 +218,8 @@ class GraspSynthesizer:
             p, n, d = geo.nearest_surface(torch.tensor(x, dtype=torch.float32))
             return p.numpy(), n.numpy(), d.numpy()
 
+        if self.options.stable_targets:
+            return stable_targets(in_obj, nearest, float(geo.obj.extents.max()) / 2, rng)
         return project_zone_barycentres(in_obj, nearest)
 
     def _force_closure(self, targets, normals, obj: GraspObject) -> bool:
@@ -226,7 +232,7 @@ class GraspSynthesizer:
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
         hand, opt = self.hand, self.options
         t = time.perf_counter()
-        energy = GraspEnergy(hand, geo)
+        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy)
         S = len(opt.starts)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
