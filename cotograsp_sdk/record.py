@@ -78,6 +78,7 @@ class SimulationRecord(RecordModel):
     contacts: int = 0
     pregrasp_opening: Finite = 0.0
     closing_fingers: int = 0  # fingers the force-limited closing moved onto the object
+    touching_fingers: int = 0  # fingers (thumb included) touching the object before the first push
     approach_displacement_m: Finite = 0.0  # the object moved this far (placed -> grasp reached)
     closing_displacement_m: Finite = 0.0  # ... and this far by the end of closing, before any push
     closed_joints: list[Finite] = []  # radians, spec joint order, after closing and settling
@@ -112,6 +113,7 @@ class GraspRecord(RecordModel):
     physics_penetration_mm: Finite | None = None  # ... inside the convex parts PyBullet collides with
     engine_penetration_mm: Finite | None = None  # PyBullet's own deepest hand-object overlap
     engine_self_overlap_mm: Finite | None = None  # ... and between the hand's own links
+    contact_imbalance: Finite | None = None  # 0..1, synthesis/stability.py: 0 = the contacts' pushes cancel
     simulation: dict[str, SimulationRecord] = {}  # protocol name -> outcome
 
     @field_validator("T_palm_objectfile", "T_palm_objectfile_approach")

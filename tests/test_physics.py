@@ -110,3 +110,18 @@ def test_static_overlaps_and_per_finger_pregrasp(tripod):
     others = [k for k in range(len(q)) if k not in index and hand.spec.joints[k] != "joint_0.0"]
     np.testing.assert_allclose(q_pre[others], first[others])  # fingers already free open by the first step only
     assert len(sim._fingers()) == 4  # Allegro: index, middle, ring, thumb
+
+
+def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod):
+    """The middle finger opened 0.2 rad short of the ball: the force-limited closing moves it
+    on until it touches (three fingers on the ball); the record's squeezed joints at full
+    effort (the old squeeze, here equal to the grasp) leave it in the air."""
+    hand, q, obj, geo, T, _ = tripod
+    short = q.copy()
+    short[[hand.spec.joints.index(j) for j in ("joint_6.0", "joint_7.0")]] -= 0.2
+    sim = HandSimulator(hand)
+    closed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="force")
+    squeezed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="squeeze")
+    assert closed.success and closed.closing_fingers == 3 and closed.touching_fingers == 3, closed.to_dict()
+    assert squeezed.touching_fingers == 2 and squeezed.closing_fingers == 0
+    assert len(closed.closed_joints) == len(hand.spec.joints)

@@ -131,3 +131,60 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
         assert g.checks.final_check and "M12" in g.recognition.tied
         worst = max(g.max_penetration_mm, g.physics_penetration_mm, g.engine_penetration_mm)
         assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000
+
+
+def _sphere_nearest(r):
+    def nearest(x):
+        d = np.linalg.norm(x, axis=1)
+        return x / d[:, None] * r, x / d[:, None], np.abs(d - r)
+    return nearest
+
+
+def test_stable_targets_pick_opposing_contacts():
+    """Two zones, each predicted over a patch of a 4 cm sphere: the barycentres are 90 degrees
+    apart (their unit normal forces push the ball out); each patch also reaches points that
+    lie opposite one another, which is what the choice must find."""
+    from cotograsp_sdk.synthesis.stable_targets import stable_targets, wrench_residual
+
+    r = 0.04
+    a = np.radians(np.linspace(-60, 60, 13))
+    patch_x = np.stack([r * np.cos(a), r * np.sin(a), np.zeros_like(a)], 1)  # around +x
+    patch_y = np.stack([r * np.sin(a) * 0, r * np.cos(a), r * np.sin(a)], 1)  # around +y
+    patch_y = np.concatenate([patch_y, [[-r * np.cos(np.radians(45)), -r * np.sin(np.radians(45)), 0.0]]])
+    nearest = _sphere_nearest(r)
+    points, normals = stable_targets({10: patch_x, 22: patch_y}, nearest, r, np.random.default_rng(0))
+    P, N = np.stack([points[10], points[22]]), np.stack([normals[10], normals[22]])
+    bary, bary_n = np.stack([patch_x.mean(0), patch_y.mean(0)]), None
+    bp, bn, _ = nearest(bary)
+    assert wrench_residual(P, N, r) < 0.2 * wrench_residual(bp, -bn, r)
+    assert np.dot(N[0], N[1]) < -0.9  # nearly opposite normals
+    antipodal = np.stack([[r, 0, 0], [-r, 0, 0]])
+    assert wrench_residual(antipodal, -antipodal / r, r) < 1e-12
+
+
+def test_stable_targets_drop_zones_far_from_the_object():
+    from cotograsp_sdk.synthesis.stable_targets import stable_targets
+
+    points, normals = stable_targets({10: np.array([[0.05, 0, 0]]), 22: np.array([[0.2, 0, 0]])}, _sphere_nearest(0.04),
+                                     0.04, np.random.default_rng(0))
+    assert list(points) == [10] and np.allclose(normals[10], [-1, 0, 0])
+
+
+def test_wrench_energy_is_differentiable_and_off_by_default(ball):
+    hand = load_hand("allegro")
+    obj, geo = ball
+    q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
+    T_po = torch.eye(4)[None]
+    H = hand.handprint.at(hand.model, q.detach())[0, :, :3]
+    z = hand.handprint.zone
+    T_po[0, :3, 3] = H[z == 22].mean(0)  # the ball's centre at the thumb pad
+    targets = ContactTargets.from_lists([{10: torch.tensor([0.03, 0, 0]), 22: torch.tensor([-0.03, 0, 0])}])
+    active = torch.zeros(1, 23, dtype=torch.bool)
+    active[0, [10, 11, 22]] = True
+    assert GraspEnergy(hand, geo).terms(q, T_po, targets, active, late=True)["wrench"].item() == 0.0
+    on = GraspEnergy(hand, geo, wrench=True)
+    e = on.terms(q, T_po, targets, active, late=True)["wrench"]
+    (g,) = torch.autograd.grad(e.sum(), q)
+    assert e.item() > 0 and torch.isfinite(g).all() and g.abs().sum() > 0
+    with torch.no_grad():  # the final terms are computed without autograd
+        assert torch.isfinite(on.terms(q.detach(), T_po, targets, active, late=True)["wrench"]).all()

@@ -60,6 +60,7 @@ class SimResult:
     contacts: int = 0
     pregrasp_opening: float = 0.0  # PREGRASP_OPENING used: 0 = the grasp q, 1 = the open pose
     closing_fingers: int = 0  # fingers the force-limited closing moved onto the object
+    touching_fingers: int = 0  # fingers (thumb included) touching the object before the first push
     approach_displacement_m: float = 0.0  # object moved from where it was placed, pre-grasp -> grasp
     closing_displacement_m: float = 0.0  # ... up to the end of closing and settling (before any push)
     closed_joints: list = field(default_factory=list)  # radians, spec order, after closing and settling
@@ -301,6 +302,8 @@ class HandSimulator:
         pos0, orn0 = p.getBasePositionAndOrientation(obj, physicsClientId=c)
         contacts = p.getContactPoints(self.body, obj, physicsClientId=c)
         res.contacts = len(contacts)
+        touched = {cp[3] for cp in contacts}
+        res.touching_fingers = sum(1 for links, _ in self._fingers() if touched & set(links))
         res.penetration_m = max([-cp[8] for cp in contacts] + [0.0])
         for d in DIRECTIONS:
             if res.max_contact_force_n > proto.max_contact_force_n:

@@ -24,6 +24,8 @@ class SynthesisOptions(BaseModel):
                                                    "wrenches as its target (not the paper's barycentre)")
     wrench_energy: bool = Field(False, description="add E_wrench (the contact-wrench balance, weight from the hand's "
                                                    "energy_weights.wrench) to the optimisation energy")
+    rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
+                                                    "(synthesis/stability.py), not the first that pass")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -40,6 +42,7 @@ ABLATIONS: dict[str, dict] = {
     "no-network": {"use_network": False},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
+    "no-balance-ranking": {"rank_by_balance": False},
 }
 
 

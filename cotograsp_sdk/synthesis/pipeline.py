@@ -30,7 +30,9 @@ from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_co
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+from cotograsp_sdk.synthesis.stability import contact_imbalance
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
+from cotograsp_sdk.topology.recognition import observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
 from cotograsp_sdk.tolerances import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M, SQUEEZE_CONTACT_M,
                                       SQUEEZE_LEARNING_RATE_RAD, SQUEEZE_STEPS)
@@ -140,7 +142,10 @@ class GraspSynthesizer:
                                                        hp, hull_n, gen, rng, stats)
             if not accepted:
                 break
-            for g in self._optimise(accepted, topo, geo, obj, stats):
+            optimised = self._optimise(accepted, topo, geo, obj, stats)
+            if opt.rank_by_balance:  # the best-balanced first (synthesis/stability.py)
+                optimised.sort(key=lambda g: g.contact_imbalance)
+            for g in optimised:
                 stats.final_checks += 1
                 stats.final_passed += g.checks.final_check
                 if (g.checks.final_check or not opt.final_check) and len(found) < num:
@@ -253,7 +258,7 @@ class GraspSynthesizer:
         out = []
         for b, a in enumerate(accepted):
             T_b = T_best[b].double().numpy()  # T_palm_objectcentred after refinement
-            rec, pen, phys_pen = self._recognise(q_best[b], T_b, geo)
+            rec, pen, phys_pen, imbalance = self._recognise(q_best[b], T_b, geo)
             T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
@@ -285,6 +290,7 @@ class GraspSynthesizer:
                 physics_penetration_mm=round(phys_pen * 1000, 3),
                 engine_penetration_mm=round(engine_pen * 1000, 3),
                 engine_self_overlap_mm=round(engine_self * 1000, 3),
+                contact_imbalance=round(imbalance, 4),
             ))
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
@@ -320,13 +326,16 @@ class GraspSynthesizer:
         return hand.model.clamp(qs.detach())
 
     def _recognise(self, q, T_po, geo):
-        """Recognised topology (Hand.recognise, the one contact rule) and deepest penetration
-        (metres) into the mesh and into its convex parts (what PyBullet collides with) of a
-        final grasp at joints q (D,), T_po = T_palm_objectcentred."""
-        Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition and penetration share it
-        rec = self.hand.recognise_points(Ho, geo)
-        sdf = geo.signed_distance(Ho)
-        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max())
+        """Recognised topology (Hand.recognise, the one contact rule), deepest penetration
+        (metres) into the mesh and into its convex parts (what PyBullet collides with), and the
+        contact imbalance (synthesis/stability.py) of a final grasp at joints q (D,),
+        T_po = T_palm_objectcentred."""
+        Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition, penetration, imbalance share it
+        touching = self.hand.contacts(Ho, geo)
+        rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
+        sdf, grad = geo.signed_distance_and_gradient(Ho)
+        imbalance = contact_imbalance(self.hand.handprint.zone, touching, sdf, grad)
+        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), imbalance
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,

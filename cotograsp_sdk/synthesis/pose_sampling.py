@@ -27,8 +27,9 @@ from cotograsp_sdk.ops.sampling import voxel_downsample
 SUB_WORKSPACE_CONFIGS = 400
 #: Voxel of the sub-workspace (seed: ~5 mm).
 SUB_WORKSPACE_VOXEL_M = 0.005
-#: Gap left between the palm and the hull point for palm topologies (metres).
-PALM_STANDOFF_M = 0.005
+#: Gap left between the palm and the hull point for palm topologies (metres): inside the 5 mm
+#: contact gate, so the palm zones read as touching without the optimiser moving the object.
+PALM_STANDOFF_M = 0.002
 #: Rejection-sampling tries per palm-free pose before giving up.
 MAX_PLACEMENT_TRIES = 200
 
@@ -50,6 +51,7 @@ class PoseSampler:
         palm = torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
         self.palm_points = H[palm, :3].numpy()
         self.palm_centre = self.palm_points.mean(0)  # palm handprint centre, palm frame
+        self._zone_points = {int(z): H[hp.zone == z, :3].numpy() for z in torch.unique(hp.zone[palm])}
         self.palm_dir = np.asarray(hand.spec.palm_direction, dtype=float)
         self._gen = torch.Generator().manual_seed(seed)
 
@@ -75,10 +77,10 @@ class PoseSampler:
         """One T_palm_object. hull_points/normals: samples of the convex hull (object frame);
         surface: (P, 3) object surface samples for the clearance test."""
         if zones & PALM_ZONE_IDS:
-            return self._palm_pose(hull_points, hull_normals)
+            return self._palm_pose(hull_points, hull_normals, zones & PALM_ZONE_IDS)
         return self._free_pose(zones, surface)
 
-    def _palm_pose(self, hull_points: np.ndarray, hull_normals: np.ndarray) -> np.ndarray:
+    def _palm_pose(self, hull_points: np.ndarray, hull_normals: np.ndarray, palm_zones: frozenset[int]) -> np.ndarray:
         i = self.rng.integers(len(hull_points))
         target = hull_points[i]
         approach = -target / max(np.linalg.norm(target), 1e-9)  # towards the volumetric centre (origin)
@@ -86,7 +88,11 @@ class PoseSampler:
         R_align = _rotation_between(self.palm_dir, approach)
         roll = _axis_angle(approach, self.rng.uniform(0, 2 * np.pi))
         R_op = roll @ R_align  # palm frame -> object frame (rotation part)
-        t_op = target + hull_normals[i] * PALM_STANDOFF_M - R_op @ self.palm_centre
+        # The topology's own palm zones touch the object, not the palm's centre: M9's support
+        # zones sit at the palm's edge, 3-4 cm from its centre.
+        mine = [self._zone_points[z] for z in sorted(palm_zones) if z in self._zone_points]
+        centre = np.concatenate(mine).mean(0) if mine else self.palm_centre
+        t_op = target + hull_normals[i] * PALM_STANDOFF_M - R_op @ centre
         T_object_palm = np.eye(4)
         T_object_palm[:3, :3], T_object_palm[:3, 3] = R_op, t_op
         return np.linalg.inv(T_object_palm)
