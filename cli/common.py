@@ -34,22 +34,37 @@ def add_json_flag(p) -> None:
 
 def add_protocol_flag(p, several: bool = False, default: str = DEFAULT_PROTOCOL, help_suffix: str = "") -> None:
     """`--protocol`: the one spelling wherever physics runs. several=True takes a comma list."""
+    from cotograsp_sdk.physics.protocol import CLOSINGS
+
     names = ", ".join(sorted(PROTOCOLS))
+    closing = f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default force)"
     if several:
         p.add_argument("--protocol", default=default, type=_protocol_list,
-                       help=f"physics-check presets, a comma list of {names} (default: {default}){help_suffix}")
+                       help=f"physics-check presets, a comma list of {names} (default: {default}){closing}{help_suffix}")
     else:
-        p.add_argument("--protocol", default=default, choices=sorted(PROTOCOLS),
-                       help=f"physics-check preset (default: {default}){help_suffix}")
+        p.add_argument("--protocol", default=default, type=_protocol_name,
+                       help=f"physics-check preset, one of {names} (default: {default}){closing}{help_suffix}")
+
+
+def _protocol_name(text: str) -> str:
+    import argparse
+
+    from cotograsp_sdk.errors import UnknownNameError
+    from cotograsp_sdk.physics.protocol import protocol
+
+    try:
+        protocol(text.strip())
+    except UnknownNameError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text.strip()
 
 
 def _protocol_list(text: str) -> tuple[str, ...]:
     import argparse
 
-    names = tuple(x.strip() for x in text.split(",") if x.strip())
-    bad = [x for x in names if x not in PROTOCOLS]
-    if bad or not names:
-        raise argparse.ArgumentTypeError(f"unknown protocol {', '.join(bad) or repr(text)}; valid: {', '.join(sorted(PROTOCOLS))}")
+    names = tuple(_protocol_name(x) for x in text.split(",") if x.strip())
+    if not names:
+        raise argparse.ArgumentTypeError(f"no protocol in {text!r}; valid: {', '.join(sorted(PROTOCOLS))}")
     return names
 
 

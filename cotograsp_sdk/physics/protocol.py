@@ -3,7 +3,7 @@ and `strict` (as common peer benchmarks)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from cotograsp_sdk.errors import UnknownNameError
 
@@ -28,6 +28,10 @@ class Protocol:
     close_s: float = 0.25  # pre-grasp -> grasp, and grasp -> squeeze, each
     settle_s: float = 0.2
     wall_limit_s: float = 60.0  # bounded time per grasp
+    # How the hand closes after reaching the grasp (physics/simulate.py): "force" closes each
+    # finger near the object until it presses with squeeze.contact_force_n; "squeeze" drives to
+    # the record's squeezed joints at full URDF effort (the seed's execution aid, for ablation).
+    closing: str = "force"
 
 
 PROTOCOLS = {
@@ -36,7 +40,18 @@ PROTOCOLS = {
 }
 
 
+#: Closings a protocol name may ask for after a colon: `strict:squeeze`.
+CLOSINGS = ("force", "squeeze")
+
+
 def protocol(name: str) -> Protocol:
-    if name not in PROTOCOLS:
-        raise UnknownNameError(f"unknown protocol {name!r}; valid: {', '.join(PROTOCOLS)}")
-    return PROTOCOLS[name]
+    """A preset by name; `PRESET:CLOSING` is that preset with another closing (an ablation)."""
+    preset, _, closing = name.partition(":")
+    if preset not in PROTOCOLS:
+        raise UnknownNameError(f"unknown protocol {name!r}; valid: {', '.join(PROTOCOLS)}, optionally followed by "
+                               f":{'|'.join(CLOSINGS)} (the closing)")
+    if not closing:
+        return PROTOCOLS[preset]
+    if closing not in CLOSINGS:
+        raise UnknownNameError(f"unknown closing {closing!r} in protocol {name!r}; valid: {', '.join(CLOSINGS)}")
+    return replace(PROTOCOLS[preset], name=name, closing=closing)

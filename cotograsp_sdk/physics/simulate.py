@@ -245,7 +245,10 @@ class HandSimulator:
         return targets, caps, closing
 
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
-            proto: Protocol, initial_penetration_m: float, closing: str = "force") -> SimResult:
+            proto: Protocol, initial_penetration_m: float, closing: str | None = None) -> SimResult:
+        """Simulate one grasp (module docstring). closing: "force" or "squeeze"; default the
+        protocol's."""
+        closing = closing or proto.closing
         t0 = time.perf_counter()
         if initial_penetration_m > proto.max_initial_penetration_m:
             return SimResult(False, f"initial penetration {initial_penetration_m * 1000:.1f} mm > "
