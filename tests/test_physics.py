@@ -125,3 +125,15 @@ def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod):
     assert closed.success and closed.closing_fingers == 3 and closed.touching_fingers == 3, closed.to_dict()
     assert squeezed.touching_fingers == 2 and squeezed.closing_fingers == 0
     assert len(closed.closed_joints) == len(hand.spec.joints)
+
+
+def test_protocol_names_pick_the_closing():
+    assert protocol("strict").closing == "force"
+    ablation = protocol("strict:squeeze")
+    assert ablation.closing == "squeeze" and ablation.force_n == 0.98 and ablation.name == "strict:squeeze"
+    from cotograsp_sdk.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="valid: force, squeeze"):
+        protocol("strict:grip")
+    with pytest.raises(UnknownNameError, match="valid: cotograsp, strict"):
+        protocol("loose")

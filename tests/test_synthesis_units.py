@@ -75,9 +75,9 @@ def test_palm_pose_faces_the_object(hand_name, ball):
     hp, hf = geo.hull.sample(500, return_index=True)
     T = sampler.sample(frozenset({1, 10, 22}), hp, geo.hull.face_normals[hf], None)
     centre_in_palm = T[:3, 3]  # where the object's centre is, seen from the palm
-    to_object = centre_in_palm - sampler.palm_centre
+    to_object = centre_in_palm - sampler.palm_contact_centre(frozenset({1}))  # zone 1 is the topology's palm zone
     assert to_object @ np.asarray(hand.spec.palm_direction) / np.linalg.norm(to_object) > 0.99
-    assert 0.025 < np.linalg.norm(to_object) < 0.045  # radius 3 cm + 5 mm standoff
+    assert 0.027 < np.linalg.norm(to_object) < 0.037  # radius 3 cm + 2 mm standoff
 
 
 def test_energy_optimisation_pulls_fingertips_to_targets(ball):
@@ -188,3 +188,17 @@ def test_wrench_energy_is_differentiable_and_off_by_default(ball):
     assert e.item() > 0 and torch.isfinite(g).all() and g.abs().sum() > 0
     with torch.no_grad():  # the final terms are computed without autograd
         assert torch.isfinite(on.terms(q.detach(), T_po, targets, active, late=True)["wrench"]).all()
+
+
+def test_contact_imbalance_of_opposed_and_one_sided_contacts():
+    """Thumb and index pressing from opposite sides cancel (0); both from one side add (1)."""
+    from cotograsp_sdk.synthesis.stability import contact_imbalance
+
+    zone = torch.tensor([10, 10, 22, 22, 4])
+    touching = torch.tensor([True, True, True, True, False])
+    sdf = torch.tensor([-0.001, 0.002, -0.001, 0.003, 0.0])
+    opposed = torch.tensor([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, 1]])  # outward gradients
+    assert contact_imbalance(zone, touching, sdf, opposed) == pytest.approx(0.0)
+    same = torch.tensor([[1.0, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    assert contact_imbalance(zone, touching, sdf, same) == pytest.approx(1.0)
+    assert contact_imbalance(zone, torch.tensor([True, False, False, False, False]), sdf, same) == 1.0  # one part

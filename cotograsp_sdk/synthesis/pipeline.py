@@ -49,7 +49,7 @@ MAX_SIZE_FRACTION_OF_WORKSPACE = 1.5
 MIN_OBJECT_EXTENT_M = 0.01
 #: Candidates that passed the label and force-closure checks, optimised per grasp still
 #: wanted: the final check rejects some, and one batched optimisation is cheaper than rounds.
-CANDIDATES_PER_GRASP = 3
+CANDIDATES_PER_GRASP = 6
 
 
 class NoGraspFound(CotoError):

@@ -2,8 +2,9 @@
 
 Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
 
-- Topologies with a palm zone: a random point on the object's convex hull; the palm's
-  handprint centre is put there, `standoff` out along the hull normal, the palm direction
+- Topologies with a palm zone: a random point on the object's convex hull; the centre of the
+  topology's own palm zones' handprint points is put there, PALM_STANDOFF_M out along the
+  hull normal, the palm direction
   facing the object's volumetric centre, with a random roll about that axis.
 - Palm-free topologies: the object's centre goes to a random voxel of the template's own
   sub-workspace (its zones' handprint points over random configurations), truncated by the
@@ -80,6 +81,13 @@ class PoseSampler:
             return self._palm_pose(hull_points, hull_normals, zones & PALM_ZONE_IDS)
         return self._free_pose(zones, surface)
 
+    def palm_contact_centre(self, palm_zones: frozenset[int]) -> np.ndarray:
+        """(3,) palm frame: where a palm topology's palm touches the object, the centre of its
+        own palm zones' handprint points (the whole palm's centre if the hand has none of them).
+        M9's support zones sit at the palm's edge, 3-4 cm from the palm's centre."""
+        mine = [self._zone_points[z] for z in sorted(palm_zones) if z in self._zone_points]
+        return np.concatenate(mine).mean(0) if mine else self.palm_centre
+
     def _palm_pose(self, hull_points: np.ndarray, hull_normals: np.ndarray, palm_zones: frozenset[int]) -> np.ndarray:
         i = self.rng.integers(len(hull_points))
         target = hull_points[i]
@@ -88,11 +96,7 @@ class PoseSampler:
         R_align = _rotation_between(self.palm_dir, approach)
         roll = _axis_angle(approach, self.rng.uniform(0, 2 * np.pi))
         R_op = roll @ R_align  # palm frame -> object frame (rotation part)
-        # The topology's own palm zones touch the object, not the palm's centre: M9's support
-        # zones sit at the palm's edge, 3-4 cm from its centre.
-        mine = [self._zone_points[z] for z in sorted(palm_zones) if z in self._zone_points]
-        centre = np.concatenate(mine).mean(0) if mine else self.palm_centre
-        t_op = target + hull_normals[i] * PALM_STANDOFF_M - R_op @ centre
+        t_op = target + hull_normals[i] * PALM_STANDOFF_M - R_op @ self.palm_contact_centre(palm_zones)
         T_object_palm = np.eye(4)
         T_object_palm[:3, :3], T_object_palm[:3, 3] = R_op, t_op
         return np.linalg.inv(T_object_palm)
