@@ -14,7 +14,8 @@ from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag,
 PROGRESS_BAR_FROM = 4
 #: Switches of SynthesisOptions that the CLI turns off with --no-<name>.
 SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-closure",
-            "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement"}
+            "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
+            "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking"}
 
 
 def register(sub) -> None:
@@ -32,6 +33,9 @@ def register(sub) -> None:
     for field, flag in SWITCHES.items():
         p.add_argument(flag, dest=field, action="store_false", default=option_default(SynthesisOptions, field),
                        help="switch off: " + option_help(SynthesisOptions, field))
+    p.add_argument("--wrench-energy", dest="wrench_energy", action="store_true",
+                   default=option_default(SynthesisOptions, "wrench_energy"),
+                   help="switch on: " + option_help(SynthesisOptions, "wrench_energy"))
     p.add_argument("--no-network", dest="use_network", action="store_false", default=True,
                    help="no-network baseline: template zones projected onto the object (needs no checkpoint)")
     for field in ("pose_budget", "resample_budget"):
@@ -45,7 +49,7 @@ def register(sub) -> None:
 def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
-    fields = {f: getattr(args, f) for f in (*SWITCHES, "use_network", "pose_budget", "resample_budget")}
+    fields = {f: getattr(args, f) for f in (*SWITCHES, "wrench_energy", "use_network", "pose_budget", "resample_budget")}
     return validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
 
 

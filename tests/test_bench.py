@@ -56,7 +56,7 @@ def test_bench_bad_input(capsys, tmp_path):
     assert code == 1 and "--out DIR is required" in err
     with pytest.raises(SystemExit) as exit_info:  # a usage error: argparse exits 2
         run_cli(capsys, "bench", "--hand", "allegro", "--protocol", "gentle", "--out", str(tmp_path))
-    assert exit_info.value.code == 2 and "unknown protocol gentle; valid: cotograsp, strict" in capsys.readouterr().err
+    assert exit_info.value.code == 2 and "unknown protocol 'gentle'; valid: cotograsp, strict" in capsys.readouterr().err
     code, _, err = run_cli(capsys, "bench", "--hand", "nohand", "--out", str(tmp_path))
     assert code == 1 and "unknown hand 'nohand'" in err
     code, _, err = run_cli(capsys, "bench", "--compare", str(tmp_path), str(tmp_path))
