@@ -40,6 +40,11 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
             assert syn["stats"]["label_checks"] > 0 and "timings_s" in syn["stats"]
     report = (out / "report.md").read_text()
     assert "| allegro | cotograsp |" in report and (out / "allegro_sr_tc.png").is_file()
+    # The failure funnel: every attempt of the loaded objects ends somewhere, once.
+    funnel = s["cotograsp"]["funnel"]
+    assert sum(funnel.values()) == s["attempts"] == 2 and all(k == "held" or ":" in k for k in funnel)
+    assert sum(sum(v.values()) for v in s["cotograsp"]["funnel_per_topology"].values()) == 2
+    assert "where attempts ended" in report and (out / "allegro_funnel_cotograsp.png").is_file()
     code, _, err = run_cli(capsys, *args)
     assert code == 1 and "add --resume" in err
     code, stdout, _ = run_cli(capsys, *args, "--resume")
