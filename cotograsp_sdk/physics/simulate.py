@@ -1,12 +1,15 @@
-"""The PyBullet physics check of one grasp (evaluation.md, seed section G).
+"""The PyBullet physics check of one grasp (evaluation.md, seed section G; docs/physics.md).
 
 The palm frame is the world frame: the hand's base is fixed so that its palm sits at the
 origin, the object (100 g, convex decomposition) is placed at T_palm_object, gravity is
-off. Joints start at the pre-grasp (0.9 q, clamped), close to q, then to the squeezed q
-under position control capped by the URDF's efforts. After settling, a constant force
-pushes the object along +x, -x, +y, -y, +z, -z for `hold_s` each. Success: the object
-stays within 2 cm of its settled position (and, for `strict`, turns less than 15 deg),
-and no hand-object contact force exceeds 500 N.
+off. Joints start at the pre-grasp (each finger opened until it is clear of the object) and
+close to q. Then every finger within CLOSING_REACH_M of the object closes onto it with its
+joint torques capped so that it presses with the hand's `squeeze.contact_force_n`, and holds
+that (the protocol's `closing` "force"; "squeeze" drives to the record's squeezed joints at
+full URDF effort instead, for ablation). After settling, a constant force pushes the object
+along +x, -x, +y, -y, +z, -z for `hold_s` each. Success: the object stays within 2 cm of its
+settled position (and, for `strict`, turns less than 15 deg), and no hand-object contact
+force exceeds 500 N.
 """
 
 from __future__ import annotations
@@ -224,7 +227,7 @@ class HandSimulator:
             if not mine or not joints:
                 continue
             cp = min(mine, key=lambda x: x[8])  # the finger's nearest point to the object
-            link, on_hand, on_object, gap = cp[3], np.asarray(cp[5]), np.asarray(cp[6]), cp[8]
+            link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
             u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
             com, com_orn = p.getLinkState(self.body, link, physicsClientId=c)[:2]
             R = np.asarray(p.getMatrixFromQuaternion(com_orn)).reshape(3, 3)

@@ -105,7 +105,8 @@ class GraspEnergy:
         goal = targets.points @ R.transpose(1, 2) + t  # (B, K, 3) palm frame
         d2 = torch.cdist(goal, H).pow(2)  # (B, K, N)
         same = targets.zone[..., None] == zone[None, None]
-        e_dist = (torch.where(same, d2, torch.full_like(d2, 1e3)).amin(-1) * targets.mask).sum(-1)
+        own_zone_d2 = torch.where(same, d2, torch.full_like(d2, 1e3))  # other zones' points out of reach
+        e_dist = (own_zone_d2.amin(-1) * targets.mask).sum(-1)
         # Object SDF at the sub-sampled hand points (object frame), metres.
         Hs, zs = H[:, self.every], zone[self.every]
         Ho = (Hs - t) @ R
@@ -122,7 +123,7 @@ class GraspEnergy:
             out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
-            out["wrench"] = self._wrench(H, torch.where(same, d2, torch.full_like(d2, 1e3)).argmin(-1), targets.mask, R, t) \
+            out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.mask, R, t) \
                 if self.w["wrench"] > 0 else torch.zeros_like(e_dist)
         else:
             zero = torch.zeros_like(e_dist)
