@@ -113,13 +113,20 @@ def show_data(name: str, build_workspace: bool = False) -> dict:
 
 def _checkpoint_info(ckpt) -> dict:
     info = {"path": str(ckpt) if ckpt else None, "present": bool(ckpt and ckpt.is_file())}
-    meta_path = ckpt.with_name("model.json") if ckpt else None
-    if meta_path is not None and meta_path.is_file():
-        import json
+    if info["present"]:
+        from cotograsp_sdk.network.checkpoint import read_meta
 
-        meta = json.loads(meta_path.read_text())
+        try:
+            meta = read_meta(ckpt)
+        except CotoError as err:  # shown, not raised: `show` is how a user finds out what is wrong
+            return info | {"problem": str(err)}
+        validation = meta.get("validation")
+        keys = ("point_accuracy", "mean_iou", "label_consistency")
+        if not (isinstance(validation, dict) and all(isinstance(validation.get(k), (int, float)) for k in keys)):
+            validation = None
+        workspace = meta.get("workspace") if isinstance(meta.get("workspace"), dict) else {}
         info.update({"steps": meta.get("steps"), "commit": meta.get("commit"), "spec_hash": meta.get("spec_hash"),
-                     "workspace_points": meta.get("workspace", {}).get("num_points"), "validation": meta.get("validation")})
+                     "workspace_points": workspace.get("num_points"), "validation": validation})
     return info
 
 
@@ -141,6 +148,8 @@ def cmd_show(args) -> int:
           f"{'cached' if ws['cached'] else 'not built yet'} at {ws['cache_path']}")
     ck = data["checkpoint"]
     print(f"checkpoint: {ck['path'] or 'none declared'}{'' if ck['present'] or not ck['path'] else ' (missing)'}")
+    if ck.get("problem"):
+        print(f"  unusable: {ck['problem']}")
     if ck.get("validation"):
         v = ck["validation"]
         print(f"  trained {ck['steps']} steps at commit {ck['commit']}, {ck['workspace_points']} workspace points; validation: "
@@ -149,8 +158,10 @@ def cmd_show(args) -> int:
 
 
 def cmd_render(args) -> int:
+    from cotograsp_sdk.io import ensure_writable
     from cotograsp_sdk.viz import render_handprint
 
+    ensure_writable(args.out)  # before the workspace build
     hand = Hand(get_registry().get(args.name))
     hp = hand.handprint
     pts = hp.at(hand.model, hand.model.pose(args.pose)[None])[0, :, :3].numpy()

@@ -67,14 +67,19 @@ def cmd_grasp(args) -> int:
         raise CotoError(f"--seed must be >= 0, got {args.seed}")
     options = options_from(args)
     out = Path(args.out)
-    if out.exists() and out.is_dir():
+    if out.is_dir():
         raise CotoError(f"--out {out} is a folder; give a file name like grasps.json")
     ensure_writable(out)
     if args.render:
         ensure_writable(args.render)
     hand = load_hand(args.hand)
     hand.topology(args.topology)  # an unknown or unsupported topology fails before any work
-    obj = load_object(args.object, scale=args.scale, target_size_m=args.size) if args.object else object_set("default")[0].load()
+    if args.object:
+        obj = load_object(args.object, scale=args.scale, target_size_m=args.size)
+    else:  # the bundled object, at its own size unless --scale or --size says otherwise
+        ref = object_set("default")[0]
+        sized = args.scale is not None or args.size is not None
+        obj = load_object(ref.path, scale=args.scale, target_size_m=args.size) if sized else ref.load()
     synth = GraspSynthesizer(hand, args.weights, options=options)
     t0 = time.perf_counter()
     bar = None

@@ -22,6 +22,9 @@ def cmd_simulate(args) -> int:
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.physics.batch import simulate_grasps
 
+    from cotograsp_sdk.io import ensure_writable
+
+    ensure_writable(args.out or args.grasps)  # before minutes of simulation
     grasp_file = read_grasp_file(args.grasps)
     check_for_hand(grasp_file, load_hand(grasp_file.hand), f"grasp file {args.grasps}")
     results = simulate_grasps(grasp_file, Path(args.grasps).resolve().parent, args.protocol, args.workers)

@@ -44,6 +44,8 @@ def _check(args) -> None:
             raise CotoError(f"{flag} must be at least {low}, got {value}")
     if args.max_minutes is not None and not (args.max_minutes > 0 and args.max_minutes < float("inf")):
         raise CotoError(f"--max-minutes must be a positive number, got {args.max_minutes}")
+    if args.beta is not None and not 0.0 <= args.beta < float("inf"):
+        raise CotoError(f"--beta must be a finite number >= 0, got {args.beta}")
     if not 0.0 <= args.realising_fraction <= 1.0:
         raise CotoError(f"--realising-fraction must be in [0, 1], got {args.realising_fraction}")
     if args.threads is not None and args.threads < 1:

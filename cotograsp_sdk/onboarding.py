@@ -15,6 +15,7 @@ from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.kinematics.collision_geometry import mesh_files
+from cotograsp_sdk.network.checkpoint import META_NAME, WORKSPACE_NAME
 
 #: Mean move of the finger handprint points from the straight to the canonical pose
 #: along the palm direction must exceed this: fingers curl towards the palm side.
@@ -45,10 +46,15 @@ def validate(emb: Embodiment) -> tuple[Hand, dict]:
 
 
 def files_to_copy(emb: Embodiment) -> list[Path]:
-    """URDF, meshes and checkpoint: what `coto embodiment add` stores with the YAML."""
+    """URDF, meshes and checkpoint (weights, record, workspace): what `coto embodiment add`
+    stores with the YAML. Every path is resolved (symlinks, `..`) before the inside test."""
     files = [emb.urdf_path, *mesh_files(emb.urdf_path)]
     if emb.checkpoint_path and emb.checkpoint_path.is_file():
         files.append(emb.checkpoint_path)
+        for name in (META_NAME, WORKSPACE_NAME):  # the weights are unusable without their record
+            sibling = emb.checkpoint_path.with_name(name)
+            if sibling.is_file():
+                files.append(sibling.resolve())
     outside = [f for f in files if not f.is_relative_to(emb.folder)]
     if outside:
         raise SpecError(str(emb.spec_path), [(emb.line_of("urdf"), "urdf",

@@ -47,7 +47,9 @@ def _homogeneous(rows: list[list[float]]) -> list[list[float]]:
     if not np.allclose(M[3], [0, 0, 0, 1], atol=1e-9):
         raise ValueError(f"last row must be [0, 0, 0, 1], got {M[3].tolist()}")
     R = M[:3, :3]
-    if not np.allclose(R @ R.T, np.eye(3), atol=ROTATION_TOLERANCE) or np.linalg.det(R) < 0:
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge entry overflows: not a rotation either way
+        bad = not np.allclose(R @ R.T, np.eye(3), atol=ROTATION_TOLERANCE) or np.linalg.det(R) < 0
+    if bad:
         raise ValueError("the upper-left 3x3 block is not a rotation (orthonormal, det +1)")
     return rows
 

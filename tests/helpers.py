@@ -24,3 +24,24 @@ def copy_builtin(name: str, dest: Path) -> Path:
     yaml_path = dest / "embodiment.yaml"
     shutil.copy2(emb.spec_path, yaml_path)
     return yaml_path
+
+
+# -- processes (Linux /proc) --------------------------------------------------------
+def children(pid: int) -> list[int]:
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # a zombie has exited

@@ -102,7 +102,7 @@ def test_option_values_are_validated(capsys, tmp_path):
     code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--limit", "1", "--out", str(tmp_path / "b"), "--retries", "-1")
     assert code == 1 and "retries must be >= 0, got -1" in err
     code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--limit", "1", "--out", str(tmp_path / "b"), "--cell-timeout", "0")
-    assert code == 1 and "unit timeout must be a positive number of seconds, got 0.0" in err
+    assert code == 1 and "unit timeout must be a finite positive number of seconds, got 0.0" in err
     code, _, err = run_cli(capsys, "dataset", "--hand", "allegro", "--objects", "dev", "--out", str(tmp_path / "d"), "--per", "0")
     assert code == 1 and "--per must be at least 1, got 0" in err
     assert not (tmp_path / "b").exists() and not (tmp_path / "d").exists()  # refused before anything was written

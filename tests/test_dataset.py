@@ -16,6 +16,7 @@ import trimesh
 
 from cotograsp_sdk.dataset.loader import GraspDataset
 from cotograsp_sdk.dataset.run import run_dataset
+from helpers import alive as _alive, children as _children
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +51,10 @@ def test_backend_runs_resumes_and_loads(backend, objects_dir, tmp_path):
     (out / "units" / "allegro" / "ball" / "M3.json").write_text("{}")  # a corrupted file fails its checksum: redone
     third = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert third["ran_now"] == 1
+    manifest = out / "manifest.json"
+    manifest.write_text(manifest.read_text()[:400])  # truncated: rebuilt from the unit files, nothing redone
+    fourth = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
+    assert fourth["ran_now"] == 0 and fourth["done"] == 6 and (out / "manifest.json.damaged").is_file()
     ds = GraspDataset(out)
     a = ds.arrays()
     assert len(a["joints"]) == s["grasps"] and a["joints"].shape[1] == 16 and a["T_palm_objectfile"].shape[1:] == (4, 4)
@@ -104,26 +109,6 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     assert res["ran_now"] == 9 - len(done_at_kill)  # nothing finished is done twice
     for k in done_at_kill:
         assert m2["units"][k]["attempts"] == m["units"][k]["attempts"]
-
-
-def _children(pid: int) -> list[int]:
-    kids = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            kids.append(int(stat.parent.name))
-    return kids
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")  # a zombie has exited
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")

@@ -9,6 +9,7 @@ import shutil
 
 import pytest
 
+from cotograsp_sdk.engine.execute import RESULT_FORMAT
 from cotograsp_sdk.engine.manifest import Manifest, read_results
 from cotograsp_sdk.engine.unit import WorkUnit
 from cotograsp_sdk.errors import CotoError
@@ -17,16 +18,22 @@ from cotograsp_sdk.kinematics.hand_model import CONTINUOUS_JOINT_RANGE_RAD, join
 UNIT = WorkUnit("allegro", "ball", "ball.stl", None, None, "M3", 1, 0)
 
 
-@pytest.mark.parametrize("text,fragment", [
-    ("{", "manifest.json: not a readable manifest"),
-    ('{"format": "cotograsp-run/1", "units": []}', "not a cotograsp-run/1 manifest"),
-    ('{"format": "cotograsp-dataset/1", "tasks": {}}', "not a cotograsp-run/1 manifest"),
-    ("[]", "not a cotograsp-run/1 manifest"),
-])
-def test_damaged_manifest_is_refused_with_a_message(tmp_path, text, fragment):
+@pytest.mark.parametrize("text", ["{", '{"format": "cotograsp-run/1", "units": []}',
+                                  '{"format": "cotograsp-run/1", "units": {"a": 3}}', "[]", "\x00\xff"])
+def test_damaged_manifest_is_rebuilt_from_the_unit_files(tmp_path, text, capsys):
+    (tmp_path / UNIT.relpath).parent.mkdir(parents=True)
+    result = {"format": RESULT_FORMAT, "unit": UNIT.to_dict(), "status": "done", "grasps": [{}, {}]}
+    (tmp_path / UNIT.relpath).write_text(json.dumps(result))
     (tmp_path / "manifest.json").write_text(text)
-    with pytest.raises(CotoError, match=fragment):
-        Manifest(tmp_path, "dataset", {"per": 1}, [UNIT])
+    m = Manifest(tmp_path, "dataset", {"per": 1}, [UNIT])
+    assert m.recovered == 1 and m.is_finished(UNIT) and m.entry(UNIT)["grasps"] == 2
+    assert (tmp_path / "manifest.json.damaged").read_text() == text
+    assert "rebuilt it from the 1 finished unit files" in capsys.readouterr().err
+    m.save()
+    assert read_results(tmp_path) == [result]
+    (tmp_path / "manifest.json").write_text("{")
+    with pytest.raises(CotoError, match="rerun the command that made it"):  # the loader does not write: it says how
+        read_results(tmp_path)
 
 
 def test_manifest_of_other_parameters_or_kind_needs_a_new_folder(tmp_path):

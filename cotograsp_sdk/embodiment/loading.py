@@ -20,10 +20,24 @@ SYNTHESIS_ONLY_FIELDS = {"version", "description", "checkpoint", "energy_weights
 
 KeyPath = tuple[Any, ...]
 
+#: Largest spec or template file read (bytes): the shipped hand YAMLs are about 10 kB; a
+#: bigger file is not a hand description.
+MAX_SPEC_BYTES = 1_000_000
+#: Most values (mappings, lists and scalars, aliases counted each time they are used) a spec
+#: may expand to: the shipped ones have about 2,000; nested anchors ("billion laughs") grow
+#: exponentially and are cut off here, before they are built.
+MAX_SPEC_VALUES = 100_000
+
 
 def load_yaml_with_lines(path: Path) -> tuple[Any, dict[KeyPath, int]]:
-    """Parse YAML; also return the 1-based line of every key path (('zones', 3, 'id') -> 57)."""
+    """Parse YAML; also return the 1-based line of every key path (('zones', 3, 'id') -> 57).
+
+    Only plain YAML values are built (SafeLoader tags); size and alias expansion are bounded
+    (MAX_SPEC_BYTES, MAX_SPEC_VALUES)."""
     try:
+        size = path.stat().st_size
+        if size > MAX_SPEC_BYTES:
+            raise SpecError(str(path), [(None, "", f"{size} bytes is too large for a spec (at most {MAX_SPEC_BYTES})")])
         text = path.read_text()
     except FileNotFoundError:
         raise SpecError(str(path), [(None, "", "file not found")]) from None
@@ -37,8 +51,15 @@ def load_yaml_with_lines(path: Path) -> tuple[Any, dict[KeyPath, int]]:
         problem = getattr(err, "problem", None) or str(err)
         raise SpecError(str(path), [(line, "", f"malformed YAML: {problem}")]) from None
     lines: dict[KeyPath, int] = {}
+    built = 0
 
     def build(node: yaml.Node, key: KeyPath) -> Any:
+        nonlocal built
+        built += 1
+        if built > MAX_SPEC_VALUES:
+            raise SpecError(str(path), [(node.start_mark.line + 1, ".".join(map(str, key)),
+                                         f"the file expands to more than {MAX_SPEC_VALUES} values (nested aliases?); "
+                                         "write the values out")])
         lines.setdefault(key, node.start_mark.line + 1)
         if isinstance(node, yaml.MappingNode):
             out = {}
@@ -51,9 +72,18 @@ def load_yaml_with_lines(path: Path) -> tuple[Any, dict[KeyPath, int]]:
             return out
         if isinstance(node, yaml.SequenceNode):
             return [build(v, key + (i,)) for i, v in enumerate(node.value)]
-        return _scalar(node)
+        try:
+            return _scalar(node)
+        except (yaml.YAMLError, ValueError) as err:  # an unknown tag, an integer too long to convert
+            problem = getattr(err, "problem", None) or str(err)
+            raise SpecError(str(path), [(node.start_mark.line + 1, ".".join(map(str, key)),
+                                         f"cannot read this value: {problem.split(';')[0]} "
+                                         "(plain numbers, strings, lists and mappings only)")]) from None
 
-    return (build(root, ()) if root is not None else None), lines
+    try:
+        return (build(root, ()) if root is not None else None), lines
+    except RecursionError:
+        raise SpecError(str(path), [(None, "", "nested too deeply to be a spec")]) from None
 
 
 def _scalar(node: yaml.ScalarNode) -> Any:
@@ -188,4 +218,8 @@ def load_embodiment(path: str | Path, source: str = "file") -> Embodiment:
         )
     if not urdf.is_file():
         raise SpecError(str(path), [(emb.line_of("urdf"), "urdf", f"URDF file not found: {urdf}")])
+    ckpt = emb.checkpoint_path
+    if ckpt is not None and not ckpt.is_relative_to(emb.folder):
+        raise SpecError(str(path), [(emb.line_of("checkpoint"), "checkpoint",
+                                     f"{spec.checkpoint!r} leaves the YAML's folder {emb.folder}; put the checkpoint inside it")])
     return emb

@@ -30,7 +30,15 @@ Vec3 = Annotated[list[float], Len(3, 3)]
 
 
 class StrictModel(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    # allow_inf_nan=False: every float of a spec, nested lists and joint maps included, is finite.
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
+
+#: Bound of every length in a spec (metres): a hand fits in a 1 m cube; anything larger is a
+#: unit mistake (millimetres) or a typo.
+MAX_LENGTH_M = 1.0
+#: Bound of every energy weight: the shipped ones are 1e-3..1; beyond this one term drowns
+#: the others and the optimiser diverges.
+MAX_ENERGY_WEIGHT = 1e4
 
 
 def _check_unit(v: list[float], what: str) -> list[float]:
@@ -45,7 +53,7 @@ class HalfSpace(StrictModel):
 
     frame: str = Field(description="link whose frame the filter is written in")
     normal: Vec3 = Field(description="direction a (need not be unit)")
-    offset_m: float = Field(0.0, description="threshold d in metres")
+    offset_m: float = Field(0.0, ge=-MAX_LENGTH_M, le=MAX_LENGTH_M, description="threshold d in metres")
 
     @field_validator("normal")
     @classmethod
@@ -87,12 +95,12 @@ class EnergyWeights(StrictModel):
     both shipped hands use: E_spen and E_rep at 1.0 (the paper: 0.01) measured better on the
     dev bench (docs/results.md, issue 6), so a YAML-onboarded hand starts from them too."""
 
-    dist: float = Field(1.0, ge=0, allow_inf_nan=False)
-    pen: float = Field(0.5, ge=0, allow_inf_nan=False)
-    spen: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
-    joint: float = Field(1.0, ge=0, allow_inf_nan=False)
-    rep: float = Field(1.0, ge=0, allow_inf_nan=False, description="paper: 0.01")
-    wrench: float = Field(1e-3, ge=0, allow_inf_nan=False, description="E_wrench, the contact-wrench balance "
+    dist: float = Field(1.0, ge=0, le=MAX_ENERGY_WEIGHT)
+    pen: float = Field(0.5, ge=0, le=MAX_ENERGY_WEIGHT)
+    spen: float = Field(1.0, ge=0, le=MAX_ENERGY_WEIGHT, description="paper: 0.01")
+    joint: float = Field(1.0, ge=0, le=MAX_ENERGY_WEIGHT)
+    rep: float = Field(1.0, ge=0, le=MAX_ENERGY_WEIGHT, description="paper: 0.01")
+    wrench: float = Field(1e-3, ge=0, le=MAX_ENERGY_WEIGHT, description="E_wrench, the contact-wrench balance "
                           "(not in the paper; used with the wrench_energy option)")
 
 
@@ -103,7 +111,7 @@ class SelfCollision(StrictModel):
     min_distance_m: float = Field(
         0.002, gt=0, le=0.02, description="surface samples of two links closer than this = collision"
     )
-    spen_margin_m: float = Field(0.025, gt=0, description="tau of E_spen between link-box centroids")
+    spen_margin_m: float = Field(0.025, gt=0, le=MAX_LENGTH_M, description="tau of E_spen between link-box centroids")
 
 
 class PoseSampling(StrictModel):
@@ -111,8 +119,16 @@ class PoseSampling(StrictModel):
 
     workspace_centre_m: Vec3
     radius_m: float = Field(gt=0, le=0.5)
-    min_height_m: float = Field(description="minimum z (along the fingers) of the object's centre")
-    palm_clearance_m: float = Field(0.01, ge=0)
+    min_height_m: float = Field(ge=-MAX_LENGTH_M, le=MAX_LENGTH_M,
+                                description="minimum z (along the fingers) of the object's centre")
+    palm_clearance_m: float = Field(0.01, ge=0, le=MAX_LENGTH_M)
+
+    @field_validator("workspace_centre_m")
+    @classmethod
+    def _inside(cls, v: list[float]) -> list[float]:
+        if any(abs(c) > MAX_LENGTH_M for c in v):
+            raise ValueError(f"must lie within {MAX_LENGTH_M} m of the palm on every axis, got {v}")
+        return v
 
 
 class Squeeze(StrictModel):
@@ -122,7 +138,7 @@ class Squeeze(StrictModel):
     distance_m: float = Field(0.01, ge=0, le=0.05, description="squeezed joints: contacts pushed this far inwards")
     contact_force_n: float = Field(5.0, gt=0, le=100, description="force each closing finger presses with "
                                    "(capped by the URDF efforts); 5 N holds 0.98 N at friction 0.6 with margin")
-    approach_distance_m: float = Field(0.10, ge=0, description="pre-grasp offset back along the palm normal")
+    approach_distance_m: float = Field(0.10, ge=0, le=MAX_LENGTH_M, description="pre-grasp offset back along the palm normal")
 
 
 class HandprintParams(StrictModel):

@@ -79,10 +79,7 @@ class UnitExecutor:
         path = Path(out) / unit.relpath
         atomic_write_json(path, result)
         self.units_run += 1
-        grasps = result["grasps"]
-        held = {p: sum(bool(g.get("simulation", {}).get(p, {}).get("success")) for g in grasps) for p in unit.protocols}
-        return {"status": result["status"], "sha256": sha256_of(path), "grasps": len(grasps), "held": held,
-                "wall_s": result["wall_s"]}
+        return manifest_fields(unit, result, path)
 
     def _compute(self, unit: WorkUnit) -> dict:
         from cotograsp_sdk.objects.geometry import ObjectGeometry
@@ -118,6 +115,14 @@ class UnitExecutor:
                     g.simulation[p] = simulate_record(sim, obj, geo, g, protocol(p))
         record["grasps"] = [g.model_dump(mode="json") for g in grasps]
         return record
+
+
+def manifest_fields(unit: WorkUnit, result: dict, path: Path) -> dict:
+    """A finished unit's manifest entry, from its result and the file it was written to."""
+    grasps = result["grasps"]
+    held = {p: sum(bool(g.get("simulation", {}).get(p, {}).get("success")) for g in grasps) for p in unit.protocols}
+    return {"status": result["status"], "sha256": sha256_of(path), "grasps": len(grasps), "held": held,
+            "wall_s": result.get("wall_s", 0.0)}
 
 
 def describe_exception(err: BaseException) -> str:

@@ -21,6 +21,7 @@ from cotograsp_sdk.engine.execute import UnitExecutor, describe_exception
 from cotograsp_sdk.engine.manifest import Manifest
 from cotograsp_sdk.engine.unit import WorkUnit
 from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.io import output_folder
 from cotograsp_sdk.parallel import SPAWN
 
 DEFAULT_RETRIES = 2
@@ -50,9 +51,11 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
         raise CotoError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
     if retries < 0:
         raise CotoError(f"retries must be >= 0, got {retries}")
-    if not timeout_s > 0:
-        raise CotoError(f"unit timeout must be a positive number of seconds, got {timeout_s}")
-    out.mkdir(parents=True, exist_ok=True)
+    if not 0 < timeout_s < float("inf"):
+        raise CotoError(f"unit timeout must be a finite positive number of seconds, got {timeout_s}")
+    if workers is not None and workers < 1:
+        raise CotoError(f"workers must be at least 1, got {workers}")
+    output_folder(out)
     manifest = Manifest(out, kind, params, units)
     todo = [u for u in units if not manifest.is_finished(u)]
     if len(todo) < len(units) and not resume:
@@ -113,13 +116,13 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
 _EXECUTOR: UnitExecutor | None = None
 
 
-def _init_local_worker(threads: int) -> None:
+def _init_local_worker(threads: int, parent: int) -> None:
     global _EXECUTOR
     import torch
 
     from cotograsp_sdk.engine.lifecycle import die_with_parent
 
-    die_with_parent()
+    die_with_parent(parent)  # the pid it was started by: it may have died while this worker imported
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is handled by the parent
     torch.set_num_threads(threads)  # one core's share per worker: no oversubscription
     _EXECUTOR = UnitExecutor()
@@ -132,7 +135,7 @@ def _run_local(unit: WorkUnit, out: str, timeout_s: float) -> dict:
 def _local(todo, out, workers, timeout_s, manifest, finished) -> None:
     pending = list(todo)
     threads = max(1, (os.cpu_count() or 1) // workers)
-    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_local_worker, initargs=(threads,))
+    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_local_worker, initargs=(threads, os.getpid()))
     try:
         running = {}
         while pending or running:

@@ -18,17 +18,49 @@ from cotograsp_sdk.errors import CotoError
 SPHERE_SUBDIVISIONS = 4
 #: Facets around a cylinder primitive.
 CYLINDER_SECTIONS = 48
+#: Largest collision shape of a hand link (metres): the shipped palms are 0.10-0.11 m; a
+#: forearm stub of a vendor URDF fits too. Larger is a unit mistake (millimetres).
+MAX_LINK_EXTENT_M = 0.5
 
 
 def parse_urdf(path: Path) -> yourdfpy.URDF:
-    """The URDF's structure only (no meshes loaded; meshes are resolved by `resolve_mesh`)."""
+    """The URDF's structure only (no meshes loaded; meshes are resolved by `resolve_mesh`),
+    after checking that its links form one tree (`check_tree`)."""
     try:
-        return yourdfpy.URDF.load(
+        urdf = yourdfpy.URDF.load(
             str(path), build_scene_graph=False, load_meshes=False,
             build_collision_scene_graph=False, load_collision_meshes=False,
         )
     except Exception as err:  # noqa: BLE001 - yourdfpy raises many kinds
         raise CotoError(f"cannot parse URDF {path}: {err}") from err
+    check_tree(path, urdf)
+    return urdf
+
+
+def check_tree(path: Path, urdf: yourdfpy.URDF) -> None:
+    """A hand URDF is one tree: every joint joins two known links, no link has two parent
+    joints, exactly one link (the root) has none, and following parents never loops."""
+    links = {link.name for link in urdf.robot.links}
+    parent: dict[str, str] = {}
+    for j in urdf.robot.joints:
+        for role, name in (("parent", j.parent), ("child", j.child)):
+            if name not in links:
+                raise CotoError(f"URDF {path}: joint {j.name!r} names {role} link {name!r}, which the URDF does not define")
+        if j.child in parent:
+            raise CotoError(f"URDF {path}: link {j.child!r} is the child of two joints; a hand URDF is one tree "
+                            "(closed kinematic loops are not supported)")
+        parent[j.child] = j.parent
+    roots = sorted(links - set(parent))
+    for start in parent:
+        seen, link = {start}, start
+        while link in parent:
+            link = parent[link]
+            if link in seen:
+                raise CotoError(f"URDF {path}: the joints form a loop through link {link!r}; a hand URDF is one tree")
+            seen.add(link)
+    if len(roots) != 1:
+        raise CotoError(f"URDF {path}: {len(roots)} links have no parent joint ({', '.join(roots[:5])}); a hand URDF "
+                        "is one tree with one root link: attach the others with a fixed joint or remove them")
 
 
 def resolve_mesh(urdf_path: Path, filename: str) -> Path:
@@ -40,7 +72,7 @@ def resolve_mesh(urdf_path: Path, filename: str) -> Path:
             name = name[len(prefix):]
     candidate = Path(name)
     if candidate.is_absolute() and candidate.is_file():
-        return candidate
+        return candidate.resolve()  # resolved (`..`, symlinks) so that callers' inside-the-folder tests hold
     parts = candidate.parts
     roots = [urdf_path.parent, *urdf_path.parent.parents][:4]
     for root in roots:
@@ -71,17 +103,35 @@ def link_collision_meshes(urdf_path: Path, urdf: yourdfpy.URDF | None = None) ->
                 m = trimesh.creation.icosphere(subdivisions=SPHERE_SUBDIVISIONS, radius=g.sphere.radius)
             elif g.mesh is not None:
                 mesh_path = resolve_mesh(urdf_path, g.mesh.filename)
-                loaded = trimesh.load(mesh_path, force="mesh")
+                try:
+                    loaded = trimesh.load(mesh_path, force="mesh")
+                except Exception as err:  # noqa: BLE001 - trimesh raises many kinds
+                    raise CotoError(f"URDF {urdf_path}: link {link.name!r}: cannot read mesh {mesh_path}: {err}") from None
+                if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+                    raise CotoError(f"URDF {urdf_path}: link {link.name!r}: mesh {mesh_path} has no faces")
                 if g.mesh.scale is not None:
                     loaded.apply_scale(np.broadcast_to(np.asarray(g.mesh.scale, dtype=float), (3,)))
                 m = loaded
             else:
                 continue
             m.apply_transform(_origin(col))
+            _check_size(urdf_path, link.name, m)
             shapes.append(m)
         if shapes:
             out[link.name] = shapes
     return out
+
+
+def _check_size(urdf_path: Path, link: str, m: trimesh.Trimesh) -> None:
+    """Refuse link geometry in the wrong units before anything samples it (a palm in
+    millimetres is 1000x too large: 10^6 x the surface samples)."""
+    if not np.isfinite(m.vertices).all():
+        raise CotoError(f"URDF {urdf_path}: link {link!r}: its collision geometry has NaN or infinite coordinates")
+    extent = float(m.extents.max()) if len(m.vertices) else 0.0
+    if extent > MAX_LINK_EXTENT_M:
+        hint = " (millimetres? add scale=\"0.001 0.001 0.001\" to its <mesh>)" if extent > 50 * MAX_LINK_EXTENT_M else ""
+        raise CotoError(f"URDF {urdf_path}: link {link!r} is {extent:.3g} m across; a hand link is at most "
+                        f"{MAX_LINK_EXTENT_M} m (URDF lengths are metres){hint}")
 
 
 def mesh_files(urdf_path: Path, urdf: yourdfpy.URDF | None = None) -> list[Path]:

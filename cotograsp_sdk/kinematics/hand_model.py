@@ -18,7 +18,7 @@ from torch import Tensor
 
 from cotograsp_sdk.embodiment.loading import Embodiment
 from cotograsp_sdk.errors import SpecError
-from cotograsp_sdk.kinematics.collision_geometry import parse_urdf
+from cotograsp_sdk.kinematics.collision_geometry import mesh_files, parse_urdf
 
 
 #: Range given to a `continuous` joint whose URDF has no <limit> lower/upper (radians): one
@@ -45,6 +45,7 @@ class HandModel:
         self.device = torch.device(device)
         self.dtype = dtype
         self.urdf = parse_urdf(embodiment.urdf_path)
+        self._check_files_inside()
         self._check_against_urdf()
         with open(embodiment.urdf_path, "rb") as f:
             self.chain = pk.build_chain_from_urdf(f.read()).to(device=self.device, dtype=dtype)
@@ -72,6 +73,16 @@ class HandModel:
     @property
     def dof(self) -> int:
         return len(self.spec.joints)
+
+    def _check_files_inside(self) -> None:
+        """Every mesh the URDF names resolves (symlinks and `..` followed) inside the YAML's
+        folder: nothing outside the hand's own files is read, or copied by `embodiment add`."""
+        emb = self.embodiment
+        outside = [str(f) for f in mesh_files(emb.urdf_path, self.urdf) if not f.is_relative_to(emb.folder)]
+        if outside:
+            raise SpecError(str(emb.spec_path), [(emb.line_of("urdf"), "urdf",
+                f"the URDF names meshes outside the YAML's folder {emb.folder}: {outside[:3]}; "
+                "keep the URDF and its meshes under the YAML's folder")])
 
     def _check_against_urdf(self) -> None:
         spec, emb = self.spec, self.embodiment

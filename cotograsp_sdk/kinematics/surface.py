@@ -9,12 +9,16 @@ import torch
 import trimesh
 from torch import Tensor
 
+from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.kinematics.collision_geometry import link_collision_meshes, merge_link_shapes
 from cotograsp_sdk.kinematics.hand_model import HandModel
 
 #: Surface samples per link for the self-collision test; with min_distance_m = 2 mm this
 #: resolves penetrations of a few millimetres on finger-sized links (spacing ~4-7 mm).
 SELF_COLLISION_POINTS_PER_LINK = 64
+#: Most dense surface samples of one hand (the shipped hands take 70k-120k): bounds the
+#: handprint's memory to about 100 MB whatever the URDF and samples_per_cm2 say.
+MAX_SURFACE_SAMPLES = 2_000_000
 #: Configurations tested per chunk (bounds the near-pair distance tensors to a few hundred MB).
 SELF_COLLISION_CHUNK = 256
 
@@ -35,7 +39,15 @@ def link_meshes(hand: HandModel) -> dict[str, trimesh.Trimesh]:
 
 
 def sample_link_surfaces(hand: HandModel, meshes: dict[str, trimesh.Trimesh], per_cm2: float, seed: int = 0) -> LinkSurface:
-    """Area-weighted random samples (`per_cm2` per square centimetre, at least 32 per link)."""
+    """Area-weighted random samples (`per_cm2` per square centimetre, at least 32 per link);
+    at most MAX_SURFACE_SAMPLES in all (a SpecError names samples_per_cm2 beyond that)."""
+    total = sum(max(32, int(round(mesh.area * 1e4 * per_cm2))) for mesh in meshes.values())
+    if total > MAX_SURFACE_SAMPLES:
+        emb = hand.embodiment
+        area = sum(mesh.area for mesh in meshes.values()) * 1e4
+        raise SpecError(str(emb.spec_path), [(emb.line_of("handprint"), "handprint.samples_per_cm2",
+            f"{per_cm2:g} per cm^2 on {area:.0f} cm^2 of link surface is {total} samples, more than "
+            f"{MAX_SURFACE_SAMPLES}; lower samples_per_cm2 (or check the URDF's units)")])
     pts, nrm, idx = [], [], []
     for name, mesh in meshes.items():
         count = max(32, int(round(mesh.area * 1e4 * per_cm2)))

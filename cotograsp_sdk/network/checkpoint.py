@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 import torch
+from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from cotograsp_sdk.errors import CheckpointMismatchError, CotoError
@@ -38,10 +39,20 @@ def save_workspace(folder: Path, points: torch.Tensor) -> None:
 
 
 def load_workspace(weights: Path) -> torch.Tensor | None:
+    """The shipped workspace, (N_W, 3) float32 palm frame, or None when there is none."""
     import numpy as np
 
     path = weights.with_name(WORKSPACE_NAME)
-    return torch.from_numpy(np.load(path)) if path.is_file() else None
+    if not path.is_file():
+        return None
+    try:
+        points = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as err:
+        raise CotoError(f"checkpoint workspace {path}: not readable ({err}); re-copy it or retrain") from None
+    if points.ndim != 2 or points.shape[1] != 3 or points.dtype != np.float32 or not np.isfinite(points).all():
+        raise CotoError(f"checkpoint workspace {path}: expected finite (N, 3) float32 points, got {points.dtype} "
+                        f"{points.shape}; re-copy it or retrain")
+    return torch.from_numpy(points)
 
 
 def save_model(folder: Path, model: ContactTopologyNet, meta: dict) -> Path:
@@ -83,8 +94,13 @@ def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int |
         raise CotoError(f"checkpoint record {weights.with_name(META_NAME)}: {err}") from None
     if num_classes is not None and cfg.num_classes != num_classes:
         raise CheckpointMismatchError(f"checkpoint {weights} predicts {cfg.num_classes} classes, this SDK needs {num_classes}")
-    model = ContactTopologyNet(cfg)
-    model.load_state_dict(load_file(str(weights)))
+    try:
+        model = ContactTopologyNet(cfg)
+        model.load_state_dict(load_file(str(weights)))
+    except (SafetensorError, RuntimeError, ValueError, TypeError, OSError) as err:  # truncated, tiny, other shapes
+        first = str(err).strip().splitlines()[0][:200] if str(err).strip() else type(err).__name__
+        raise CotoError(f"checkpoint {weights}: damaged or not made with its {META_NAME} ({first}); re-copy both files "
+                        f"or retrain with `coto train --hand {hand_name}`") from None
     model.eval()
     return model, meta
 

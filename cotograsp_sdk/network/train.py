@@ -29,7 +29,7 @@ from cotograsp_sdk import __version__
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
-from cotograsp_sdk.io import atomic_write_text
+from cotograsp_sdk.io import atomic_write_text, output_folder
 from cotograsp_sdk.network.checkpoint import load_training_state, save_model, save_training_state, save_workspace
 from cotograsp_sdk.network.config import NetworkConfig
 from cotograsp_sdk.network.data import HandDataset
@@ -67,6 +67,21 @@ def batch_indices(step: int, num_samples: int, batch_size: int, seed: int) -> to
     return perm[j * batch_size:(j + 1) * batch_size]
 
 
+def _unresumable(path: Path, err: Exception) -> CotoError:
+    return CotoError(f"{path}: cannot resume from it ({type(err).__name__}: {str(err).splitlines()[0][:120]}); "
+                     "move it away to start over, or use a new --out")
+
+
+def _read_state(path: Path) -> dict:
+    try:
+        st = load_training_state(path)
+    except Exception as err:  # noqa: BLE001 - torch.load raises many kinds on a damaged file
+        raise _unresumable(path, err) from None
+    if not isinstance(st, dict) or not {"model", "optimizer", "scheduler", "step", "history"} <= set(st):
+        raise CotoError(f"{path}: not a training state of `coto train`; move it away to start over, or use a new --out")
+    return st
+
+
 def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int = 200, num_train_configs: int = 20_000,
           num_val_configs: int = 256, seed: int = 0, resume: bool = False, max_minutes: float | None = None,
           progress: bool = True, store_samples: int = DEFAULT_STORE_SAMPLES, augment: bool = True,
@@ -78,7 +93,9 @@ def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int
         raise CotoError(f"batch size {cfg.batch_size} does not split over {ctx.world} processes; "
                         f"use --nproc dividing {cfg.batch_size}")
     torch.manual_seed(seed)
-    out.mkdir(parents=True, exist_ok=True)
+    output_folder(out)
+    state_path = out / "state.pt"
+    st = _read_state(state_path) if resume and state_path.is_file() else None  # fails before any work
     ws = hand.workspace(workspace_params(cfg))
     data = HandDataset(hand, ws.points, cfg, num_train_configs, num_val_configs, seed)
     # On CPU the input geometry costs as much as a step, so it is stored; a GPU computes it.
@@ -104,15 +121,16 @@ def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int
         return MIN_LR_FRACTION + (1 - MIN_LR_FRACTION) * 0.5 * (1 + math.cos(math.pi * min(t, 1.0)))
 
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lr_at)
-    state_path = out / "state.pt"
     history: list[dict] = []
     start = 0
-    if resume and state_path.is_file():
-        st = load_training_state(state_path)
-        model.load_state_dict(st["model"])
-        opt.load_state_dict(st["optimizer"])
-        sched.load_state_dict(st["scheduler"])
-        start, history = int(st["step"]), list(st["history"])
+    if st is not None:
+        try:
+            model.load_state_dict(st["model"])
+            opt.load_state_dict(st["optimizer"])
+            sched.load_state_dict(st["scheduler"])
+            start, history = int(st["step"]), list(st["history"])
+        except Exception as err:  # noqa: BLE001 - load_state_dict raises many kinds on another model's state
+            raise _unresumable(state_path, err) from None
     net = torch.nn.parallel.DistributedDataParallel(model) if ctx.active else model
     meta = {"hand": hand.name, "spec_hash": hand.embodiment.spec_hash, "num_classes": cfg.num_classes,
             "workspace": {"num_points": ws.params.num_points, "num_configs": ws.params.num_configs, "seed": ws.params.seed},

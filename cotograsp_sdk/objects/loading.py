@@ -7,6 +7,7 @@ The object is recentred on its bounding-box centre for the SDK's own use;
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -135,6 +136,9 @@ def load_object(path: str | Path, scale: float | None = None, target_size_m: flo
             object reloads at the size it was grasped at.
     """
     path = Path(path)
+    for name, value in (("scale (--scale)", scale), ("target size (--size)", target_size_m), ("total scale", total_scale)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise _fail(path, f"{name} {value!r} is not valid: give a finite number > 0")
     if not path.exists():
         raise _fail(path, "file not found")
     suffix = path.suffix.lower()

@@ -19,12 +19,15 @@ def object_path(grasp_file: GraspFile, base: Path) -> Path:
     return p if p.is_absolute() else base / p
 
 
-def _init(hand_name: str, obj_path: str, scale: float | None) -> None:
+def _init(hand_name: str, obj_path: str, scale: float | None, parent: int | None = None) -> None:
+    from cotograsp_sdk.engine.lifecycle import die_with_parent
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.loading import load_object
     from cotograsp_sdk.physics.simulate import HandSimulator
 
+    if parent is not None:  # a pool worker: a killed `coto simulate` must not leave it running
+        die_with_parent(parent)
     hand = load_hand(hand_name)
     obj = load_object(obj_path, total_scale=scale)
     _WORKER.update(hand=hand, obj=obj, geo=ObjectGeometry(obj), sim=HandSimulator(hand))
@@ -45,5 +48,5 @@ def simulate_grasps(grasp_file: GraspFile, base: Path, proto_name: str, workers:
     if workers == 1:
         _init(*init)
         return [_simulate_one(j) for j in jobs]
-    with ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init, initargs=init) as pool:
+    with ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init, initargs=(*init, os.getpid())) as pool:
         return list(pool.map(_simulate_one, jobs))
