@@ -111,8 +111,8 @@ BAD_SPECS = {
                            "palm_direction.0  Input should be a finite number"),
     "nan_half_space_offset": (set_yaml_value("offset_m", ".nan"), "offset_m  Input should be a finite number"),
     "huge_min_height": (set_yaml_value("min_height_m", "1000.0"), "less than or equal to 1"),
-    "huge_energy_weight": (lambda s: s.replace("energy_weights: {", "energy_weights: {wrench: 1e30, ", 1),
-                           "energy_weights.wrench"),
+    "huge_energy_weight": (lambda s: s.replace("energy_weights: {", "energy_weights: {wrench: 1.0e+30, ", 1),
+                           "energy_weights.wrench  Input should be less than or equal to 10000"),
 }
 
 
