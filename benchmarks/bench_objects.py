@@ -2,8 +2,9 @@
 
     .venv/bin/python benchmarks/bench_objects.py [--limit 25] [--out benchmarks/results/objects.json]
 
-Preprocessing (load + dense samples + 64^3 SDF grid, no cache) is timed on the first
-`--limit` dev objects; accuracy compares the grid SDF with trimesh's exact signed distance
+Preprocessing is timed on the first `--limit` dev objects in an empty cache: load + dense
+samples + 64^3 SDF grid, then the convex parts (VHACD) and their depth grid, then the reuse of
+both from the on-disk cache by a fresh ObjectGeometry; accuracy compares the grid SDF with trimesh's exact signed distance
 on 10k random points around each of 10 dev objects.
 """
 
@@ -35,12 +36,19 @@ def main() -> None:
     from cotograsp_sdk.objects.sets import object_set
 
     refs = object_set("dev")[: args.limit]
-    prep, geos = [], []
-    for ref in refs:
+    prep, parts, reuse, geos = [], [], [], []
+    for ref in refs:  # COTO_HOME is a fresh folder: the first use of each object misses the cache
         t = time.perf_counter()
-        geo = ObjectGeometry(ref.load(), use_cache=False)
+        geo = ObjectGeometry(ref.load())
         prep.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        geo.physics_depth_grid  # the convex parts (VHACD) and their depth grid: synthesis needs them too
+        parts.append(time.perf_counter() - t)
         geos.append((ref, geo))
+        t = time.perf_counter()  # reuse: a fresh ObjectGeometry of the same object, from the cache
+        ObjectGeometry(ref.load()).physics_depth_grid
+        reuse.append(time.perf_counter() - t)
+        print(f"{ref.name}: samples + SDF {prep[-1]:.2f} s, convex parts {parts[-1]:.2f} s, reuse {reuse[-1]:.2f} s", flush=True)
     rng = np.random.default_rng(0)
     q = torch.tensor(rng.uniform(-0.08, 0.08, (100_000, 3)), dtype=torch.float32)
     geo0 = geos[0][1]
@@ -77,6 +85,10 @@ def main() -> None:
         "preprocess_objects": len(prep),
         "preprocess_median_s": round(statistics.median(prep), 3),
         "preprocess_max_s": round(max(prep), 3),
+        "convex_parts_median_s": round(statistics.median(parts), 3),
+        "first_use_median_s": round(statistics.median([a + b for a, b in zip(prep, parts)]), 3),
+        "first_use_max_s": round(max(a + b for a, b in zip(prep, parts)), 3),
+        "reuse_median_s": round(statistics.median(reuse), 3),
         "sdf_query_100k_ms": round(per_call * 1e3, 2),
         "sdf_query_points_per_s": int(100_000 / per_call),
         "sdf_query_with_gradient_100k_ms": round(grad_call * 1e3, 2),

@@ -28,6 +28,7 @@ from cotograsp_sdk.kinematics.surface import SelfCollision, link_meshes
 from cotograsp_sdk.plugins.registry import get_embodiment
 from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching
 from cotograsp_sdk.topology.templates import HandTopologies, HandTopology, topologies_of
+from cotograsp_sdk.tolerances import CONTACT_DISTANCE_M
 
 
 class Hand:
@@ -69,7 +70,7 @@ class Hand:
         """Handprint points at joints q ((D,) or (B, D) radians, spec order): (B, N, 3) xyz, palm frame, metres."""
         q = q.float() if torch.is_tensor(q) else torch.as_tensor(np.asarray(q, dtype=np.float32))
         with torch.no_grad():
-            return self.handprint.at(self.model, q.reshape(-1, self.model.dof))[..., :3]
+            return self.handprint.at(self.model, q.reshape(-1, self.model.dof), normals=False)
 
     def handprint_in_object(self, q, T_palm_objectcentred: np.ndarray) -> torch.Tensor:
         """(N, 3) handprint points at joints q (D,) in the object's centred frame (metres);
@@ -81,7 +82,7 @@ class Hand:
         """(N,) bool: which handprint points (N, 3), object centred frame (handprint_in_object),
         touch the object by the one contact rule (topology/recognition.py `touching`: within
         CONTACT_DISTANCE_M of its dense surface samples, or inside it). `geometry`: its ObjectGeometry."""
-        _, _, dist = geometry.nearest_surface(points_objectcentred)
+        dist = geometry.surface_distance(points_objectcentred, 2 * CONTACT_DISTANCE_M)  # +inf: too far to touch
         return touching(dist, geometry.signed_distance(points_objectcentred))
 
     def recognise(self, q, T_palm_objectcentred: np.ndarray, geometry) -> Recognition:

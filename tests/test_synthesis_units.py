@@ -133,6 +133,22 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
         assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000
 
 
+def test_same_seed_same_grasps_whatever_ran_before():
+    """A seeded run gives the same grasps in a fresh synthesiser and in one that served another
+    topology first (a bench worker's history): nothing unseeded, nothing order-dependent."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
+
+    hand = load_hand("allegro")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    fresh = GraspSynthesizer(hand).run(obj, "M12", num=1, seed=3)
+    used = GraspSynthesizer(hand)
+    used.run(obj, "M3", num=1, seed=5)
+    again = used.run(obj, "M12", num=1, seed=3)
+    assert [g.joints for g in fresh.grasps] == [g.joints for g in again.grasps]
+    assert [g.T_palm_objectfile for g in fresh.grasps] == [g.T_palm_objectfile for g in again.grasps]
+
+
 def _sphere_nearest(r):
     def nearest(x):
         d = np.linalg.norm(x, axis=1)

@@ -40,25 +40,27 @@ class Handprint:
     def zone_ids(self) -> list[int]:
         return sorted(int(z) for z in torch.unique(self.zone))
 
-    def at(self, hand: HandModel, q: Tensor) -> Tensor:
+    def at(self, hand: HandModel, q: Tensor, normals: bool = True) -> Tensor:
         """H(Q) for a batch of configurations.
 
         Args:
             q: (B, D) joint values, spec order, radians.
+            normals: False: positions only (half the work, and half the backward pass).
         Returns:
-            (B, N, 6) xyz (metres) + unit normal, palm frame.
+            (B, N, 6) xyz (metres) + unit normal, palm frame; (B, N, 3) without normals.
         """
         T = hand.link_transforms(q)
-        return self.from_transforms(T)
+        return self.from_transforms(T, normals)
 
-    def from_transforms(self, T: Tensor) -> Tensor:
+    def from_transforms(self, T: Tensor, normals: bool = True) -> Tensor:
         """Same as `at`, from link transforms T (B, L, 4, 4) already computed."""
         B = T.shape[0]
-        out = torch.empty(B, self.num_points, 6, dtype=T.dtype, device=T.device)
+        out = torch.empty(B, self.num_points, 6 if normals else 3, dtype=T.dtype, device=T.device)
         for link, start, stop in self._segments:
             R = T[:, link, :3, :3]  # (B, 3, 3)
             out[:, start:stop, :3] = torch.matmul(self.points[start:stop], R.transpose(1, 2)) + T[:, link, None, :3, 3]
-            out[:, start:stop, 3:] = torch.matmul(self.normals[start:stop], R.transpose(1, 2))
+            if normals:
+                out[:, start:stop, 3:] = torch.matmul(self.normals[start:stop], R.transpose(1, 2))
         return out
 
     def subset(self, every: int) -> "Handprint":

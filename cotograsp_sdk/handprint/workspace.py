@@ -80,7 +80,7 @@ def build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollis
     thinned = []
     with torch.no_grad():
         for chunk in torch.split(q, BUILD_BATCH):
-            pts = handprint.at(hand, chunk)[..., :3].reshape(-1, 3)
+            pts = handprint.at(hand, chunk, normals=False).reshape(-1, 3)
             thinned.append(voxel_downsample(pts, params.voxel_m))
     cloud = voxel_downsample(torch.cat(thinned), params.voxel_m)
     if len(cloud) < params.num_points:

@@ -38,6 +38,24 @@ SDF_PADDING_M = 0.03
 DENSE_SURFACE_SAMPLES = 100_000
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
+#: SDF grid nodes farther than this from the surface (metres) take the exact distance to the
+#: mesh (point clouds: to every FAR_SUBSAMPLE-th dense sample, ~5 mm apart) instead of a
+#: kd-tree query of all 100,000 samples, which cost 1-6 s per grid from far away. Within it
+#: the grid is unchanged (checked on the 25 dev meshes); beyond it values differ by < 0.7 mm.
+#: 2 cm: every grid node that trilinear interpolation reads for a point within the repulsion
+#: margin (7 mm) plus one cell (<= 4 mm) is unchanged, so no energy term or check sees a
+#: difference (1 cm was faster, 0.7 vs 1.2 s, but moved optimised grasps).
+FAR_QUERY_M = 0.02
+FAR_SUBSAMPLE = 100
+#: Grid nodes per facet test of the depth grid: a (chunk, facets) float32 matrix, 40 MB at
+#: 2,000 facets (VHACD parts) and 500 MB at 25,000 (the hull of the dense samples of a convex
+#: object, one part).
+DEPTH_GRID_CHUNK = 5_000
+#: Grid nodes this far outside the hull of the convex parts (metres) still get their depth
+#: computed: float slack on the hull test, far below a grid cell.
+HULL_TOLERANCE_M = 1e-6
+#: kd-tree queries of at least this many points use every core (see _workers).
+PARALLEL_QUERY_FROM = 10_000
 #: Generalised winding number above which a point is inside a mesh (1 inside a closed
 #: surface, 0 outside, fractional near holes; overlapping pieces add up past 1).
 INSIDE_WINDING_NUMBER = 0.5
@@ -47,9 +65,17 @@ VHACD_PARAMS = {"maxConvexHulls": 64, "resolution": 400_000}
 #: Objects at least this convex (V / V_hull) collide as their hull, one part: VHACD cut the
 #: convex toy cylinder into 64 parts (3.5 s) that stray inside the surface.
 CONVEX_AS_HULL = 0.95
-#: 2: SDF signs from the winding number (1: ray parity / nearest normal); convex parts by
-#: VHACD in process (1: PyBullet's VHACD).
-CACHE_VERSION = 2
+#: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3 was only
+#: used by experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity / nearest normal); convex parts by VHACD in
+#: process (1: PyBullet's VHACD).
+CACHE_VERSION = 4
+
+
+def _workers(queries: int) -> int:
+    """kd-tree query threads: all cores for big batches (the SDF grid); one for the small
+    queries synthesis makes per candidate, where starting threads cost more than the query
+    (0.8 s of a 5.4 s mug request went to thread start-up)."""
+    return -1 if queries >= PARALLEL_QUERY_FROM else 1
 
 
 def file_digest(path: Path) -> str:
@@ -152,25 +178,46 @@ class ObjectGeometry:
                        torch.tensor(lo, dtype=torch.float32), spacing)
 
     def signed_distance_exact_ish(self, points: np.ndarray) -> np.ndarray:
-        """Signed distance from the dense samples (no grid): point-to-plane near the surface,
-        point-to-sample farther; sign from the winding number (meshes) or the nearest normal."""
-        d, i = self._tree.query(points, workers=-1)
-        diff = points - self.samples[i]
-        along = (diff * self.sample_normals[i]).sum(1)
-        near = d < PLANE_DISTANCE_SPACINGS * self.sample_spacing_m
-        dist = np.where(near, np.abs(along), d)
+        """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid:
+        point-to-plane near the nearest dense sample, point-to-sample farther (_nearest_along);
+        sign from the winding number (meshes) or the nearest sample's normal (point clouds)."""
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        dist, along = self._nearest_along(pts)
         mesh = self.obj.mesh
         if mesh is not None and self.inside_test == "winding":
             import igl
 
             w = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
-                                        np.asarray(mesh.faces, dtype=np.int64), np.ascontiguousarray(points, dtype=np.float64))
+                                        np.asarray(mesh.faces, dtype=np.int64), pts)
             inside = w > INSIDE_WINDING_NUMBER
         elif mesh is not None and mesh.is_watertight:
-            inside = mesh.contains(points)
+            inside = mesh.contains(pts)
         else:
             inside = along < 0
         return np.where(inside, -dist, dist)
+
+    def _nearest_along(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Distance to the dense samples (point-to-plane within PLANE_DISTANCE_SPACINGS of the
+        nearest) and the offset along its normal, for points within FAR_QUERY_M of the surface.
+        Farther points (where a kd-tree query of the dense samples is slow) take the exact
+        distance to the mesh's triangles (libigl), or for a point cloud the distance to every
+        FAR_SUBSAMPLE-th sample; `along` is their offset along that nearest sample's normal."""
+        d, i = self._tree.query(pts, workers=_workers(len(pts)), distance_upper_bound=FAR_QUERY_M)
+        far = ~np.isfinite(d)
+        if far.any():
+            coarse = self.samples[::FAR_SUBSAMPLE]
+            d_far, j = cKDTree(coarse).query(pts[far], workers=_workers(int(far.sum())))
+            i[far] = j * FAR_SUBSAMPLE
+            mesh = self.obj.mesh
+            if mesh is not None:
+                import igl
+
+                d_far = np.sqrt(igl.point_mesh_squared_distance(pts[far], np.asarray(mesh.vertices, dtype=np.float64),
+                                                                np.asarray(mesh.faces, dtype=np.int64))[0])
+            d[far] = d_far
+        along = ((pts - self.samples[i]) * self.sample_normals[i]).sum(1)
+        near = d < PLANE_DISTANCE_SPACINGS * self.sample_spacing_m
+        return np.where(near, np.abs(along), d), along
 
     # -- queries ---------------------------------------------------------------------
     def signed_distance(self, points: Tensor) -> Tensor:
@@ -186,9 +233,17 @@ class ObjectGeometry:
 
     def nearest_surface(self, points: Tensor) -> tuple[Tensor, Tensor, Tensor]:
         """(P, 3) -> nearest dense surface sample (P, 3), its outward normal (P, 3), distance (P,)."""
-        d, i = self._tree.query(points.detach().cpu().numpy().astype(np.float64), workers=-1)
+        d, i = self._tree.query(points.detach().cpu().numpy().astype(np.float64), workers=_workers(len(points)))
         return (torch.tensor(self.samples[i], dtype=torch.float32), torch.tensor(self.sample_normals[i], dtype=torch.float32),
                 torch.tensor(d, dtype=torch.float32))
+
+    def surface_distance(self, points: Tensor, within_m: float) -> Tensor:
+        """(P, 3) centred-frame points -> (P,) distance to the nearest dense surface sample
+        (metres), exact up to `within_m` and +inf beyond: a bounded kd-tree query, 10-20x
+        faster than nearest_surface for a handprint whose points are mostly far away."""
+        d, _ = self._tree.query(points.detach().cpu().numpy().astype(np.float64), workers=_workers(len(points)),
+                                distance_upper_bound=within_m)
+        return torch.tensor(d, dtype=torch.float32)
 
     def surface_samples(self, count: int, seed: int = 0) -> tuple[Tensor, Tensor]:
         """(count, 3) points and outward normals, drawn from the dense samples."""
@@ -234,11 +289,17 @@ class ObjectGeometry:
         return out
 
     @cached_property
-    def _convex_part_planes(self) -> list[np.ndarray]:
-        """Per convex part of convex_decomposition(): (F, 4) outward facet planes [n, offset]."""
+    def _convex_parts(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per convex part of convex_decomposition() with a volume: its vertices (V, 3) and its
+        (F, 4) outward facet planes [n, offset]."""
         parts = trimesh.load(self.convex_decomposition(), force="mesh", process=False).split(only_watertight=False)
-        planes = [_facet_planes(part.vertices) for part in parts]
-        return [p for p in planes if p is not None]
+        out = [(np.asarray(part.vertices), _facet_planes(part.vertices)) for part in parts]
+        return [(v, pl) for v, pl in out if pl is not None]
+
+    @cached_property
+    def _convex_part_planes(self) -> list[np.ndarray]:
+        """Per convex part: (F, 4) outward facet planes [n, offset]."""
+        return [pl for _, pl in self._convex_parts]
 
     @cached_property
     def _convex_parts_torch(self) -> tuple[Tensor, Tensor]:
@@ -271,9 +332,22 @@ class ObjectGeometry:
             R = self.resolution
             axes = [self.sdf.origin[i] + self.sdf.spacing * torch.arange(R) for i in range(3)]
             nodes = torch.stack(torch.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+            # Outside the hull of every part's vertices no part can contain a node: depth 0 there,
+            # and only the nodes inside (a fraction of the padded grid) are tested against every
+            # facet (same values, 3-5x less work on the dev meshes).
+            inside = torch.ones(len(nodes), dtype=torch.bool)
+            parts = self._convex_parts
+            hull = _facet_planes(np.concatenate([v for v, _ in parts])) if len(parts) > 1 else None  # one part: its own test
+            if hull is not None:
+                h = torch.tensor(hull, dtype=torch.float32)
+                inside = torch.cat([((c @ h[:, :3].T + h[:, 3]) <= HULL_TOLERANCE_M).all(1)
+                                    for c in nodes.split(DEPTH_GRID_CHUNK)])
+            values = torch.zeros(len(nodes))
             with torch.no_grad():
-                values = torch.cat([self.physics_penetration(c) for c in nodes.split(20_000)]).view(R, R, R)
-            return {"values": values.numpy()}
+                idx = torch.nonzero(inside).squeeze(1)
+                if len(idx):
+                    values[idx] = torch.cat([self.physics_penetration(c) for c in nodes[idx].split(DEPTH_GRID_CHUNK)])
+            return {"values": values.view(R, R, R).numpy()}
 
         return SDFGrid(torch.from_numpy(self._cached_arrays("physics_depth", build)["values"]), self.sdf.origin,
                        self.sdf.spacing)

@@ -98,7 +98,7 @@ class GraspEnergy:
         Returns (B,) per term."""
         hand = self.hand
         T = hand.model.link_transforms(q)
-        H = self.handprint.from_transforms(T)[..., :3]  # (B, N, 3) palm frame
+        H = self.handprint.from_transforms(T, normals=False)  # (B, N, 3) palm frame
         zone = self.handprint.zone
         R, t = T_palm_object[:, :3, :3], T_palm_object[:, None, :3, 3]
         # E_dist: each zone target to the nearest handprint point of its own zone, squared (m^2).

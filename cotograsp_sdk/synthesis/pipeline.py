@@ -127,7 +127,7 @@ class GraspSynthesizer:
         geo = geometry if geometry is not None else ObjectGeometry(obj)
         cloud_p, cloud_n = geo.surface_samples(OBJECT_CLOUD_POINTS, seed=seed)
         hull = geo.hull
-        hp, hf = hull.sample(HULL_SAMPLES, return_index=True)
+        hp, hf = hull.sample(HULL_SAMPLES, return_index=True, seed=seed)  # seeded: same seed, same grasps
         hull_n = hull.face_normals[hf]
         if self._sampler is None:  # its per-topology sub-workspaces are reused across runs
             self._sampler = PoseSampler(hand, seed)

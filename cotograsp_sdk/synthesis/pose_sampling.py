@@ -54,7 +54,6 @@ class PoseSampler:
         self.palm_centre = self.palm_points.mean(0)  # palm handprint centre, palm frame
         self._zone_points = {int(z): H[hp.zone == z, :3].numpy() for z in torch.unique(hp.zone[palm])}
         self.palm_dir = np.asarray(hand.spec.palm_direction, dtype=float)
-        self._gen = torch.Generator().manual_seed(seed)
 
     def reseed(self, seed: int) -> None:
         self.rng = np.random.default_rng(seed)
@@ -62,9 +61,13 @@ class PoseSampler:
     def sub_workspace(self, zones: frozenset[int]) -> np.ndarray:
         if zones not in self._sub:
             ps = self.hand.spec.pose_sampling
-            q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, self._gen)
+            # Its own generator per zone set (seeded by the set's bitmask): the sub-workspace of a
+            # topology must not depend on which topologies this sampler served before (a bench
+            # worker's order of units), or the same seed gives other grasps.
+            gen = torch.Generator().manual_seed(sum(1 << z for z in zones))
+            q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, gen)
             with torch.no_grad():
-                H = self.hand.handprint.at(self.hand.model, q)[..., :3]
+                H = self.hand.handprint.at(self.hand.model, q, normals=False)
             mask = torch.isin(self.hand.handprint.zone, torch.tensor(sorted(zones)))
             pts = voxel_downsample(H[:, mask].reshape(-1, 3), SUB_WORKSPACE_VOXEL_M).numpy()
             centre = np.asarray(ps.workspace_centre_m)
