@@ -45,3 +45,13 @@ def alive(pid: int) -> bool:
     except OSError:
         return False
     return state not in ("Z", "X")  # a zombie has exited
+
+
+def survivors(pids: list[int], within_s: float = 15.0) -> list[int]:
+    """The processes of `pids` still alive after waiting up to `within_s` for them to exit."""
+    import time
+
+    deadline = time.time() + within_s
+    while time.time() < deadline and any(alive(p) for p in pids):
+        time.sleep(0.2)
+    return [p for p in pids if alive(p)]

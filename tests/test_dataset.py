@@ -9,14 +9,13 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 import trimesh
 
 from cotograsp_sdk.dataset.loader import GraspDataset
 from cotograsp_sdk.dataset.run import run_dataset
-from helpers import alive as _alive, children as _children
+from helpers import children as _children, survivors
 
 
 @pytest.fixture(scope="module")
@@ -123,9 +122,6 @@ def test_workers_die_with_a_killed_parent(objects_dir, tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
     files_at_kill = set(out.glob("units/*/*/*.json"))
-    deadline = time.time() + 10
-    while time.time() < deadline and any(_alive(w) for w in workers):
-        time.sleep(0.2)
-    assert not any(_alive(w) for w in workers), "a worker outlived its parent"
+    assert not survivors(workers, within_s=10), "a worker outlived its parent"
     time.sleep(1.0)
     assert set(out.glob("units/*/*/*.json")) <= files_at_kill | set()  # nothing written after the parent died

@@ -284,7 +284,7 @@ def test_ddp_ranks_die_with_a_killed_coto_train(tmp_path):
     import time
     from pathlib import Path
 
-    from test_dataset import _alive, _children
+    from helpers import children as _children, survivors
 
     env = {**os.environ, "COTO_HOME": str(tmp_path / "home")}
     proc = subprocess.Popen([sys.executable, "-m", "cotograsp_cli.main", "train", "--hand", "allegro", "--preset", "tiny",
@@ -299,10 +299,7 @@ def test_ddp_ranks_die_with_a_killed_coto_train(tmp_path):
         time.sleep(2)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
-        deadline = time.time() + 15
-        while time.time() < deadline and any(_alive(r) for r in ranks):
-            time.sleep(0.2)
-        assert not any(_alive(r) for r in ranks), "a rank outlived coto train"
+        assert not survivors(ranks), "a rank outlived coto train"
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -43,8 +43,8 @@ PLANE_DISTANCE_SPACINGS = 2.0
 #: kd-tree query of all 100,000 samples, which cost 1-6 s per grid from far away. Within it
 #: the grid is unchanged (checked on the 25 dev meshes); beyond it values differ by < 0.7 mm.
 #: 2 cm: every grid node that trilinear interpolation reads for a point within the repulsion
-#: margin (7 mm) plus one cell (<= 4 mm) is unchanged, so no energy term or check sees a
-#: difference (1 cm was faster, 0.7 vs 1.2 s, but moved optimised grasps).
+#: margin (7 mm) plus a cell diagonal (<= 7 mm) is unchanged, so no energy term or check sees
+#: a difference (1 cm is faster, 0.7 vs 1.2 s median, but not that).
 FAR_QUERY_M = 0.02
 FAR_SUBSAMPLE = 100
 #: Grid nodes per facet test of the depth grid: a (chunk, facets) float32 matrix, 40 MB at
@@ -65,9 +65,9 @@ VHACD_PARAMS = {"maxConvexHulls": 64, "resolution": 400_000}
 #: Objects at least this convex (V / V_hull) collide as their hull, one part: VHACD cut the
 #: convex toy cylinder into 64 parts (3.5 s) that stray inside the surface.
 CONVEX_AS_HULL = 0.95
-#: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3 was only
-#: used by experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity / nearest normal); convex parts by VHACD in
-#: process (1: PyBullet's VHACD).
+#: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3: only
+#: experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity /
+#: nearest normal); convex parts by VHACD in process (1: PyBullet's VHACD).
 CACHE_VERSION = 4
 
 
@@ -239,8 +239,9 @@ class ObjectGeometry:
 
     def surface_distance(self, points: Tensor, within_m: float) -> Tensor:
         """(P, 3) centred-frame points -> (P,) distance to the nearest dense surface sample
-        (metres), exact up to `within_m` and +inf beyond: a bounded kd-tree query, 10-20x
-        faster than nearest_surface for a handprint whose points are mostly far away."""
+        (metres), exact up to `within_m` and +inf beyond: a bounded kd-tree query, much faster
+        than nearest_surface for a handprint whose points are mostly far away (recognition took
+        half the time on the iteration cells)."""
         d, _ = self._tree.query(points.detach().cpu().numpy().astype(np.float64), workers=_workers(len(points)),
                                 distance_upper_bound=within_m)
         return torch.tensor(d, dtype=torch.float32)

@@ -95,7 +95,7 @@ def _text_of(data, rng: random.Random) -> str:
 
 def _run_cases(n: int, one, tmp_path, home) -> None:
     """Run `one(case, rng)` n times; anything but a CotoError fails with the case number."""
-    before_home, before_tmp = tree(home), None
+    before_home = tree(home)
     t0 = time.perf_counter()
     outcomes = {"loaded": 0, "refused": 0}
     for case in range(n):

@@ -17,7 +17,7 @@ import pytest
 import trimesh
 
 from cotograsp_sdk.hand import load_hand
-from helpers import alive, children
+from helpers import children, survivors
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
@@ -39,7 +39,4 @@ def test_simulate_workers_die_with_a_killed_parent(tmp_path):
     assert len(workers) >= 2, "the pool never started"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
-    deadline = time.time() + 15
-    while time.time() < deadline and any(alive(w) for w in workers):
-        time.sleep(0.2)
-    assert not any(alive(w) for w in workers), "a worker outlived its parent"
+    assert not survivors(workers), "a worker outlived its parent"
