@@ -41,6 +41,16 @@ def test_exit_code_table_matches_errors_module():
     assert {int(k) for k in table} == codes
 
 
+def test_zone_table_in_docs_matches_the_zones_module():
+    from pathlib import Path
+
+    from cotograsp_sdk.zones import ZONES
+
+    doc = (Path(__file__).parent.parent / "docs" / "zones.md").read_text()
+    rows = {int(z): (n, p) for z, n, p in re.findall(r"^\| (\d+) \| `([a-z_]+)` \| ([a-z]+) \|$", doc, re.M)}
+    assert rows == ZONES
+
+
 def test_flags_are_uniform():
     for name, p in _leaf_parsers():
         flags = {o for a in p._actions for o in a.option_strings}
