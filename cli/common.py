@@ -21,6 +21,7 @@ COMMAND_HELP = {
     "topology": "the contact-topology templates M1..M21, per hand",
     "classify": "recognise the contact topology of each grasp in a grasp file",
     "train": "train the contact network of a hand from its own surface (resumable)",
+    "view": "web viewer of a grasp file (or of a hand) on http://127.0.0.1",
 }
 
 #: The default physics-check preset: `strict` (realistic friction and load) is the headline;

@@ -9,6 +9,7 @@ from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
 from cotograsp_sdk.onboarding import files_to_copy, validate
 from cotograsp_sdk.plugins.registry import get_registry, install_local, remove_local
+from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.kinematics.hand_model import joint_range
 from cotograsp_sdk.zones import zone_name
 from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
@@ -28,11 +29,13 @@ def register(sub) -> None:
     q.add_argument("--build-workspace", action="store_true", help="build the workspace if it is not cached (~1 min)")
     q.set_defaults(func=cmd_show)
 
-    q = s.add_parser("render", help="picture of the handprint coloured by zone, and the workspace")
+    q = s.add_parser("render", help="picture of the hand with its zones coloured (or its handprint and workspace points)")
     q.add_argument("name")
-    q.add_argument("--out", required=True, help="PNG file to write")
+    q.add_argument("--out", required=True, help="PNG file to write (.gif: a turntable)")
     q.add_argument("--pose", default="straight", choices=["straight", "open", "canonical"])
-    q.add_argument("--no-workspace", action="store_true", help="skip the workspace panel (no build needed)")
+    q.add_argument("--style", choices=STYLES, default="shaded",
+                   help="shaded meshes with zone patches, or the handprint's points and the workspace (default: shaded)")
+    q.add_argument("--no-workspace", action="store_true", help="points style: skip the workspace panel (no build needed)")
     q.set_defaults(func=cmd_render)
 
     q = s.add_parser("validate", help="check an embodiment YAML (schema, URDF, zones, palm direction)")
@@ -159,15 +162,13 @@ def cmd_show(args) -> int:
 
 def cmd_render(args) -> int:
     from cotograsp_sdk.io import ensure_writable
-    from cotograsp_sdk.viz import render_handprint
+    from cotograsp_sdk.render.pictures import save_hand_picture
 
     ensure_writable(args.out)  # before the workspace build
     hand = Hand(get_registry().get(args.name))
-    hp = hand.handprint
-    pts = hp.at(hand.model, hand.model.pose(args.pose)[None])[0, :, :3].numpy()
-    ws = None if args.no_workspace else hand.workspace().points.numpy()
-    render_handprint(args.out, f"{args.name}: handprint ({hp.num_points} points) at the {args.pose} pose, coloured by zone",
-                     pts, hp.zone.numpy(), ws)
+    what = "zones" if args.style == "shaded" else f"handprint ({hand.handprint.num_points} points) coloured by zone"
+    save_hand_picture(args.out, hand, args.pose, title=f"{args.name}: {what} at the {args.pose} pose", style=args.style,
+                      workspace=not args.no_workspace)
     print(f"wrote {args.out}")
     return 0
 

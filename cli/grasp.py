@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag, option_default, option_help, print_json
 
@@ -28,7 +29,10 @@ def register(sub) -> None:
     p.add_argument("--num", type=int, default=1, help="grasps to synthesise (default: 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default: 0)")
     p.add_argument("--out", default="grasps.json", help="grasp JSON (an .npz with the arrays is written beside it)")
-    p.add_argument("--render", help="PNG of the first grasp from a few viewpoints")
+    p.add_argument("--render", metavar="PNG|GIF", help="picture of the first grasp: shaded views with the zones in "
+                   "contact (.png), or a turntable (.gif)")
+    p.add_argument("--render-style", choices=STYLES, default="shaded",
+                   help="shaded meshes, or the handprint's points (default: shaded)")
     add_protocol_flag(p, default=None, help_suffix="; given, each grasp is checked in PyBullet")
     for field, flag in SWITCHES.items():
         p.add_argument(flag, dest=field, action="store_false", default=option_default(SynthesisOptions, field),
@@ -125,7 +129,7 @@ def cmd_grasp(args) -> int:
     if len(result.grasps) < args.num:
         print(f"warning: only {len(result.grasps)} of {args.num} grasps found within the budget", file=sys.stderr)
     if args.render:
-        _render(args.render, hand, obj, result.grasps[0])
+        _render(args.render, hand, obj, result.grasps[0], args.render_style)
         if not args.json:
             print(f"wrote {args.render}")
     return 0
@@ -151,9 +155,7 @@ def _write_npz(path: Path, hand, grasps) -> None:
     atomic_write(path, write)
 
 
-def _render(path: str, hand, obj, g) -> None:
-    from cotograsp_sdk.viz import render_record
+def _render(path: str, hand, obj, g, style: str) -> None:
+    from cotograsp_sdk.render.pictures import save_grasp_picture
 
-    r = g.recognition
-    render_record(path, f"{hand.name} {g.requested_topology} on {obj.path.name}: recognised {r.label} "
-                  f"(score {r.score:.2f}), zones in contact {r.observed_zones}", hand, obj, g)
+    save_grasp_picture(path, hand, obj, g, title=f"{hand.name} {g.requested_topology} on {obj.path.name}", style=style)

@@ -28,6 +28,7 @@ COMMANDS = {
     "simulate": "cotograsp_cli.simulate",
     "bench": "cotograsp_cli.bench",
     "dataset": "cotograsp_cli.dataset",
+    "view": "cotograsp_cli.view",
 }
 
 

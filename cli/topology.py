@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.zones import ZONE_IDS, zone_name
 from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
 
@@ -18,7 +19,9 @@ def register(sub) -> None:
     q = s.add_parser("show", help="one topology's zones, optionally drawn on the hand")
     q.add_argument("topology", help="M3, m3 or a Feix number like F24")
     q.add_argument("--hand", required=True)
-    q.add_argument("--render", metavar="PNG", help="draw the template's zones on the hand's handprint")
+    q.add_argument("--render", metavar="PNG|GIF", help="draw the template's zones on the hand (.gif: a turntable)")
+    q.add_argument("--render-style", choices=STYLES, default="shaded",
+                   help="shaded meshes, or the handprint's points (default: shaded)")
     add_json_flag(q)
     q.set_defaults(func=cmd_show)
 
@@ -73,13 +76,10 @@ def cmd_show(args) -> int:
             print(f"  zone {z:2d}  {n}")
     if args.render:
         from cotograsp_sdk.hand import load_hand
-        from cotograsp_sdk.viz import render_handprint
+        from cotograsp_sdk.render.pictures import save_hand_picture
 
-        hand = load_hand(args.hand)
-        hp = hand.handprint
-        pts = hp.at(hand.model, hand.model.pose("canonical")[None])[0, :, :3].numpy()
-        render_handprint(args.render, f"{t.id} ({t.template.name}) on {args.hand}: zones in colour", pts,
-                         hp.zone.numpy(), highlight=set(t.zones))
+        save_hand_picture(args.render, load_hand(args.hand), "canonical", zones=set(t.zones),
+                          title=f"{t.id} ({t.template.name}) on {args.hand}: its zones in colour", style=args.render_style)
         if not args.json:
             print(f"wrote {args.render}")
     return 0

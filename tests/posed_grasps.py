@@ -68,3 +68,33 @@ def posed_sphere(hand, joints, zones) -> tuple[torch.Tensor, trimesh.Trimesh]:
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=radius)
     sphere.apply_translation(centre)
     return q, sphere
+
+
+def write_posed_grasp_file(folder, hand, case: str = "M4", copies: int = 3):
+    """A grasp file (and its ball.stl) in `folder` with `copies` records of one posed case of
+    `hand`: the grasp itself, then the same joints asked as other topologies (the files the
+    viewer and picture tests open). Returns (path, q, T_palm_object, ball path)."""
+    import json
+    from pathlib import Path
+
+    joints, zones = CASES[hand.name][case]
+    q, sphere = posed_sphere(hand, joints, zones)
+    centre = sphere.bounding_box.centroid.copy()
+    sphere.apply_translation(-centre)
+    folder = Path(folder)
+    ball = folder / "ball.stl"
+    sphere.export(ball)
+    T = np.eye(4)
+    T[:3, 3] = centre
+    T_approach = T.copy()
+    T_approach[:3, 3] += 0.05 * np.asarray(hand.spec.palm_direction, dtype=float)
+    joint_values = hand.model.joint_dict(q.numpy())
+    record = {"T_palm_objectfile": T.tolist(), "T_palm_objectfile_approach": T_approach.tolist(), "joints": joint_values,
+              "pregrasp_joints": hand.model.joint_dict(hand.model.pose("open").numpy()), "max_penetration_mm": 1.0,
+              "checks": {"label_check": True, "force_closure": True, "final_check": True}}
+    topologies = [case] + [t for t in ("M3", "M12", "M21") if t != case]
+    data = {"format": "cotograsp-grasps", "format_version": 2, "hand": hand.name, "object": {"path": "ball.stl", "scale": 1.0},
+            "grasps": [dict(record, requested_topology=topologies[k % len(topologies)]) for k in range(copies)]}
+    path = folder / "posed.json"
+    path.write_text(json.dumps(data))
+    return path, q.numpy(), T, ball

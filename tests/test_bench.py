@@ -7,6 +7,7 @@ import json
 import pytest
 import trimesh
 
+from cotograsp_sdk.grasp_file import read_grasp_file
 from helpers import run_cli
 
 
@@ -45,6 +46,12 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     assert sum(funnel.values()) == s["attempts"] == 2 and all(k == "held" or ":" in k for k in funnel)
     assert sum(sum(v.values()) for v in s["cotograsp"]["funnel_per_topology"].values()) == 2
     assert "where attempts ended" in report and (out / "allegro_funnel_cotograsp.png").is_file()
+    html = (out / "report.html").read_text()
+    assert "<table>" in html and "allegro_sr_tc.png" in html  # the same tables and plots as report.md
+    for picture in (out / "gallery").glob("*.png"):  # each gallery grasp: a picture, a file coto view opens, a link
+        hand, topology, outcome = picture.stem.split("_")
+        assert hand == "allegro" and topology in ("M3", "M21") and outcome in ("held", "failed")
+        assert read_grasp_file(picture.with_suffix(".json")).grasps and picture.name in html and "coto view" in html
     code, _, err = run_cli(capsys, *args)
     assert code == 1 and "add --resume" in err
     code, stdout, _ = run_cli(capsys, *args, "--resume")

@@ -53,8 +53,8 @@ def test_zone_table_in_docs_matches_the_zones_module():
 
 def test_flags_are_uniform():
     for name, p in _leaf_parsers():
-        flags = {o for a in p._actions for o in a.option_strings}
-        assert "--sim" not in flags, name  # physics runs are chosen with --protocol everywhere
+        sim = [a for a in p._actions if "--sim" in a.option_strings]
+        assert all(a.nargs == 0 for a in sim), name  # a switch at most: presets are chosen with --protocol everywhere
     reporting = {"embodiment list", "embodiment show", "embodiment validate", "embodiment add", "topology list",
                  "topology show", "classify", "objects list", "objects show", "train", "grasp", "simulate", "bench", "dataset"}
     for name, p in _leaf_parsers():

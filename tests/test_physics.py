@@ -137,3 +137,24 @@ def test_protocol_names_pick_the_closing():
         protocol("strict:grip")
     with pytest.raises(UnknownNameError, match="valid: cotograsp, strict"):
         protocol("loose")
+
+
+def test_a_traced_run_has_the_same_outcome_and_records_every_phase(tripod):
+    from cotograsp_sdk.physics.simulate import TRACE_EVERY_STEPS
+
+    hand, q, obj, geo, T, _ = tripod
+    sim = HandSimulator(hand)
+    frames: list = []
+    plain = sim.run(q, q, T, geo, protocol("strict"), 0.002)
+    traced = sim.run(q, q, T, geo, protocol("strict"), 0.002, trace=frames)
+    sim.close()
+    assert (traced.success, traced.reason, traced.displacement_m) == (plain.success, plain.reason, plain.displacement_m)
+    phases = list(dict.fromkeys(f.phase for f in frames))
+    assert phases[:3] == ["approach", "closing", "settling"] and phases[3] == "push +x"
+    dt = protocol("strict").time_step_s
+    assert np.allclose(np.diff([f.t_s for f in frames[:-1]]), TRACE_EVERY_STEPS * dt, atol=1e-6)
+    assert len(frames[0].joints) == hand.model.dof and len(frames[0].object_quaternion) == 4
+    # The trace follows the object: it shows the displacement the outcome reports.
+    settled = next(f for f in frames if f.phase == "push +x").object_position
+    moved = max(np.linalg.norm(np.subtract(f.object_position, settled)) for f in frames if f.phase.startswith("push"))
+    assert moved == pytest.approx(max(traced.displacement_m.values()), abs=0.005)

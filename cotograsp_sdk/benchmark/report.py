@@ -83,11 +83,54 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
             lines += _funnel_section(out, hand, proto, r[proto])
     gallery = sorted(out.glob("gallery/*.png"))
     if gallery:
-        lines.append("## Gallery")
-        lines += [f"![]({g.relative_to(out)})" for g in gallery]
+        lines += ["## Gallery", "", f"The first held and the first failed grasp of each hand and topology under "
+                  f"{protocols[0]}; each has a one-grasp file that `coto view` opens.", ""]
+        for g in gallery:
+            lines += [f"**{_caption(g)}**: `{_view_command(out, g, protocols[0])}`", "", f"![]({g.relative_to(out)})", ""]
     path = out / "report.md"
     atomic_write_text(path, "\n".join(lines) + "\n")
+    write_html(out, lines, gallery, protocols[0])
     return path
+
+
+def _caption(picture: Path) -> str:
+    return picture.stem.replace("_", " ")
+
+
+def _view_command(out: Path, picture: Path, protocol: str) -> str:
+    return f"coto view {out / picture.relative_to(out).with_suffix('.json')} --sim --protocol {protocol}"
+
+
+def write_html(out: Path, lines: list[str], gallery: list[Path], protocol: str) -> Path:
+    """report.html beside report.md: the same tables and plots, and the gallery as a grid of
+    pictures with the `coto view` command of each."""
+    import html
+
+    from markdown_it import MarkdownIt
+
+    body_md = "\n".join(lines[: lines.index("## Gallery")] if "## Gallery" in lines else lines)
+    body = MarkdownIt("commonmark").enable("table").render(body_md)
+    cards = "".join(
+        f'<figure><a href="{html.escape(str(g.relative_to(out)))}"><img src="{html.escape(str(g.relative_to(out)))}" '
+        f'alt="{html.escape(_caption(g))}"></a><figcaption><b>{html.escape(_caption(g))}</b><br>'
+        f"<code>{html.escape(_view_command(out, g, protocol))}</code></figcaption></figure>" for g in gallery)
+    page = (f"<!doctype html><html><head><meta charset=\"utf-8\"><title>CoToGrasp benchmark</title>"
+            f"<style>{REPORT_CSS}</style></head><body>{body}"
+            + (f"<h2>Gallery</h2><p>The first held and the first failed grasp of each hand and topology under "
+               f"{html.escape(protocol)}; click a picture for full size.</p><div class=\"gallery\">{cards}</div>" if gallery else "")
+            + "</body></html>\n")
+    path = out / "report.html"
+    atomic_write_text(path, page)
+    return path
+
+
+#: report.html's style: readable tables and a picture grid, no scripts, no external files.
+REPORT_CSS = (
+    "body{font-family:system-ui,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:90%}th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}"
+    "th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}img{max-width:100%}"
+    ".gallery{display:grid;grid-template-columns:repeat(auto-fill,minmax(600px,1fr));gap:1em}"
+    "figure{margin:0;border:1px solid #ddd;padding:.5em}figcaption{font-size:85%}code{font-size:90%}")
 
 
 def _funnel_section(out: Path, hand: str, proto: str, m: dict) -> list[str]:

@@ -26,7 +26,6 @@ from cotograsp_sdk.synthesis.options import ABLATIONS
 from cotograsp_sdk.topology.templates import default_templates, topologies_of
 
 RESULTS_SCHEMA = "cotograsp-bench-results/2"
-GALLERY_PER_OUTCOME = 3
 
 
 def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
@@ -90,25 +89,27 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
 
 
 def _gallery(out: Path, cells, unit_of: dict, proto: str) -> None:
-    """A few held and failed grasps, rendered (unit_of: (hand, object, topology) -> unit dict)."""
+    """Per hand and topology, the first held and the first failed grasp under `proto`: a shaded
+    sheet (gallery/HAND_TOPOLOGY_OUTCOME.png) and a one-grasp file beside it that `coto view`
+    opens (unit_of: (hand, object, topology) -> unit dict). Existing pictures are kept (resume)."""
+    from cotograsp_sdk.grasp_file import write_grasp_file
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.objects.loading import load_object
-    from cotograsp_sdk.viz import render_record
+    from cotograsp_sdk.record import GraspedObject, GraspFile
+    from cotograsp_sdk.render.pictures import save_grasp_picture
 
-    chosen = {"held": [], "failed": []}
+    chosen: dict[tuple[str, str, str], tuple] = {}
     for c in cells:
         for g in c.grasps:
-            key = "held" if g.held(proto) else "failed"
-            if len(chosen[key]) < GALLERY_PER_OUTCOME:
-                chosen[key].append((c, g))
+            chosen.setdefault((c.hand, c.topology, "held" if g.held(proto) else "failed"), (c, g))
     hands = {}
-    for key, items in chosen.items():
-        for i, (c, g) in enumerate(items):
-            path = out / "gallery" / f"{key}_{i}.png"
-            if path.is_file():
-                continue
-            u = unit_of[(c.hand, c.object, c.topology)]
-            hand = hands.setdefault(c.hand, load_hand(c.hand))
-            obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
-            render_record(path, f"{key} ({proto}): {c.hand} {c.topology} on {c.object}, recognised "
-                          f"{g.recognition.label if g.recognition else '-'}", hand, obj, g)
+    for (hand_name, topology, outcome), (c, g) in sorted(chosen.items()):
+        stem = out / "gallery" / f"{hand_name}_{topology}_{outcome}"
+        if stem.with_suffix(".png").is_file():
+            continue
+        u = unit_of[(c.hand, c.object, c.topology)]
+        hand = hands.setdefault(c.hand, load_hand(c.hand))
+        obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
+        write_grasp_file(stem.with_suffix(".json"), GraspFile(
+            hand=hand.name, object=GraspedObject(path=str(obj.path.resolve()), scale=obj.scale), grasps=[g]))
+        save_grasp_picture(stem.with_suffix(".png"), hand, obj, g, title=f"{outcome} ({proto}): {c.hand} {c.topology} on {c.object}")

@@ -50,6 +50,20 @@ CLOSING_PRESS_M = 0.005
 MIN_CLOSING_TORQUE_NM = 0.05
 #: Position-control gains (unitless in pybullet; the effort cap limits grip strength).
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
+#: A traced run (`coto view --sim`) records one frame every this many steps: 1/60 s of
+#: simulated time at the protocols' 1/240 s step, smooth enough to watch.
+TRACE_EVERY_STEPS = 4
+
+
+@dataclass
+class TraceFrame:
+    """The state of a traced run at one moment, palm frame (the simulation's world frame)."""
+
+    phase: str  # "approach", "closing", "settling" or "push +x" ... (the disturbance under way)
+    t_s: float  # simulated time since the pre-grasp
+    object_position: list  # (3,) metres
+    object_quaternion: list  # (4,) x, y, z, w
+    joints: list  # (D,) radians, spec order
 
 
 @dataclass
@@ -248,9 +262,11 @@ class HandSimulator:
         return targets, caps, closing
 
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
-            proto: Protocol, initial_penetration_m: float, closing: str | None = None) -> SimResult:
+            proto: Protocol, initial_penetration_m: float, closing: str | None = None,
+            trace: list | None = None) -> SimResult:
         """Simulate one grasp (module docstring). closing: "force" or "squeeze"; default the
-        protocol's."""
+        protocol's. A list given as `trace` receives TraceFrames as the run goes (reading the
+        state only: the outcome is the same with or without it)."""
         closing = closing or proto.closing
         t0 = time.perf_counter()
         if initial_penetration_m > proto.max_initial_penetration_m:
@@ -269,9 +285,18 @@ class HandSimulator:
             p.resetJointState(self.body, i, float(v), physicsClientId=c)
         dt = proto.time_step_s
         res = SimResult(True, "held", pregrasp_opening=opening)
+        phase, steps = ["approach"], [0]  # mutable: the phases below set them
+
+        def record() -> None:
+            pos, orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
+            joints = [p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids]
+            trace.append(TraceFrame(phase[0], round(steps[0] * dt, 5), list(pos), list(orn), joints))
 
         def step(n: int, force=None) -> bool:
             for _ in range(n):
+                if trace is not None and steps[0] % TRACE_EVERY_STEPS == 0:
+                    record()
+                steps[0] += 1
                 if force is not None:
                     pos, _ = p.getBasePositionAndOrientation(obj, physicsClientId=c)
                     p.applyExternalForce(obj, -1, force, pos, p.WORLD_FRAME, physicsClientId=c)
@@ -292,6 +317,7 @@ class HandSimulator:
             self._set_targets(q_pre + (q - q_pre) * k / 10)
             step(n_close // 10)
         res.approach_displacement_m = moved_m()
+        phase[0] = "closing"
         if closing == "force":
             q_reached = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
             targets, caps, res.closing_fingers = self._closing(obj, q_reached, lower, upper)
@@ -302,6 +328,7 @@ class HandSimulator:
             for k in range(1, 11):
                 self._set_targets(q + (q_squeeze - q) * k / 10)
                 step(n_close // 10)
+        phase[0] = "settling"
         step(int(proto.settle_s / dt))
         res.closing_displacement_m = moved_m()
         res.closed_joints = [round(float(p.getJointState(self.body, i, physicsClientId=c)[0]), 5) for i in self.joint_ids]
@@ -316,6 +343,7 @@ class HandSimulator:
                 break  # already a failure (severe interpenetration): no need to push the object
             force = [proto.force_n * x for x in d]
             name = "".join(("+" if x > 0 else "-") + a for x, a in zip(d, "xyz") if x)
+            phase[0] = f"push {name}"
             worst, worst_rot, turned = 0.0, 0.0, False
             for _ in range(int(proto.hold_s / dt / 50)):
                 if not step(50, force):
@@ -337,6 +365,8 @@ class HandSimulator:
             res.success, res.reason = False, f"turned {max(res.rotation_deg.values()):.0f} deg"
         if res.max_contact_force_n > proto.max_contact_force_n:
             res.success, res.reason = False, f"contact force {res.max_contact_force_n:.0f} N > {proto.max_contact_force_n:.0f} N"
+        if trace is not None:
+            record()  # the last state
         res.wall_s = time.perf_counter() - t0
         return res
 
@@ -351,11 +381,13 @@ def _angle_deg(q0, q1) -> float:
     return math.degrees((Rotation.from_quat(q0).inv() * Rotation.from_quat(q1)).magnitude())
 
 
-def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: GraspRecord, proto: Protocol) -> SimulationRecord:
-    """Simulate one grasp record of `obj` under `proto`.
+def simulate_record(sim: HandSimulator, obj, geometry: ObjectGeometry, grasp: GraspRecord, proto: Protocol,
+                    trace: list | None = None) -> SimulationRecord:
+    """Simulate one grasp record of `obj` under `proto` (`trace`: see HandSimulator.run).
 
     Uses the record's joints, squeezed joints (the joints when absent), its pose and
     max_penetration_mm (for the initial-penetration gate)."""
     q, qs = grasp.q(sim.hand), grasp.q(sim.hand, "squeezed_joints")
-    result = sim.run(q, qs, grasp.T_palm_objectcentred(obj), geometry, proto, grasp.max_penetration_mm / 1000.0)
+    result = sim.run(q, qs, grasp.T_palm_objectcentred(obj), geometry, proto, grasp.max_penetration_mm / 1000.0,
+                     trace=trace)
     return SimulationRecord(**result.to_dict())
