@@ -100,8 +100,13 @@ def probe(hand_name: str, num_objects: int, weights: str | None = None, poses: i
     from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
     from cotograsp_sdk.zones import PALM_ZONE_IDS
 
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+
     hand = load_hand(hand_name)
-    synth = GraspSynthesizer(hand, weights)
+    # FC is measured on the zones' barycentres (as in every probe row so far): the network's own
+    # contacts, before the pipeline's stable-target choice improves them.
+    synth = GraspSynthesizer(hand, weights, options=SynthesisOptions(stable_targets=False))
+    rng = np.random.default_rng(0)
     pred = synth.predictor
     topologies = list(pred.topologies.valid)
     sampler = PoseSampler(hand, 0)
@@ -113,7 +118,7 @@ def probe(hand_name: str, num_objects: int, weights: str | None = None, poses: i
         obj = ref.load()
         geo = ObjectGeometry(obj)
         cloud_p, cloud_n = geo.surface_samples(OBJECT_CLOUD_POINTS, seed=0)
-        hp, hf = geo.hull.sample(HULL_SAMPLES, return_index=True)
+        hp, hf = geo.hull.sample(HULL_SAMPLES, return_index=True, seed=oi)
         hull_n = geo.hull.face_normals[hf]
         sampler.reseed(oi)
         for topo in topologies:
@@ -133,11 +138,11 @@ def probe(hand_name: str, num_objects: int, weights: str | None = None, poses: i
                     r["zones_predicted"].append(len(zs))
                     if label_consistent(zs, set(topo.zones)):
                         r["label_passed"] += 1
-                        targets, normals = synth._zone_targets(out.contacts(0, s), T_po, geo)
+                        targets, normals = synth._zone_targets(out.contacts(0, s), T_po, geo, rng)
                         r["fc_checked"] += 1
                         r["fc_passed"] += bool(targets) and synth._force_closure(targets, normals, obj)
                 contacts = synth._template_contacts(set(topo.zones), T_po, geo)
-                targets, normals = synth._zone_targets(contacts, T_po, geo)
+                targets, normals = synth._zone_targets(contacts, T_po, geo, rng)
                 r["template_fc_checked"] += 1
                 r["template_fc_passed"] += bool(targets) and synth._force_closure(targets, normals, obj)
 

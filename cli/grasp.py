@@ -29,7 +29,7 @@ def register(sub) -> None:
     p.add_argument("--num", type=int, default=1, help="grasps to synthesise (default: 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default: 0)")
     p.add_argument("--out", default="grasps.json", help="grasp JSON (an .npz with the arrays is written beside it)")
-    p.add_argument("--render", metavar="PNG|GIF", help="picture of the first grasp: shaded views with the zones in "
+    p.add_argument("--render", metavar="FILE", help="picture of the first grasp: shaded views with the zones in "
                    "contact (.png), or a turntable (.gif)")
     p.add_argument("--render-style", choices=STYLES, default="shaded",
                    help="shaded meshes, or the handprint's points (default: shaded)")

@@ -19,7 +19,7 @@ def register(sub) -> None:
     q = s.add_parser("show", help="one topology's zones, optionally drawn on the hand")
     q.add_argument("topology", help="M3, m3 or a Feix number like F24")
     q.add_argument("--hand", required=True)
-    q.add_argument("--render", metavar="PNG|GIF", help="draw the template's zones on the hand (.gif: a turntable)")
+    q.add_argument("--render", metavar="FILE", help="draw the template's zones on the hand: .png views, or a .gif turntable")
     q.add_argument("--render-style", choices=STYLES, default="shaded",
                    help="shaded meshes, or the handprint's points (default: shaded)")
     add_json_flag(q)

@@ -82,6 +82,7 @@ def write_posed_grasp_file(folder, hand, case: str = "M4", copies: int = 3):
     centre = sphere.bounding_box.centroid.copy()
     sphere.apply_translation(-centre)
     folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
     ball = folder / "ball.stl"
     sphere.export(ball)
     T = np.eye(4)

@@ -11,9 +11,8 @@ from cotograsp_sdk.render.sheet import save_sheet, save_turntable
 from cotograsp_sdk.render.styles import check_style
 
 
-def save_grasp_picture(path, hand, obj, record, geometry=None, title: str = "", style: str = "shaded",
-                       which: str = "joints") -> Path:
-    """A grasp record of `obj` at its `which` joints (joints, squeezed_joints, pregrasp_joints)."""
+def save_grasp_picture(path, hand, obj, record, geometry=None, title: str = "", style: str = "shaded") -> Path:
+    """A grasp record of `obj` at its grasp joints; `geometry`: its ObjectGeometry (built if not given)."""
     check_style(style)
     if style == "points":
         from cotograsp_sdk.viz import render_record
@@ -24,7 +23,7 @@ def save_grasp_picture(path, hand, obj, record, geometry=None, title: str = "", 
         from cotograsp_sdk.objects.geometry import ObjectGeometry
 
         geometry = ObjectGeometry(obj)
-    scene = grasp_scene(hand, obj, record, geometry, which=which, title=title)
+    scene = grasp_scene(hand, obj, record, geometry, title=title)
     return _save(path, scene)
 
 

@@ -4,6 +4,7 @@ a grasp record's object."""
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,14 +90,13 @@ def hand_meshes(hand, q: np.ndarray, zones: set[int] = frozenset()) -> list[Scen
     return out
 
 
-_PATCHES: dict[int, dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+_PATCHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # Hand -> zone_patches(hand)
 
 
 def zone_patches(hand) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Per link: (V, 3) vertices (link frame, metres), (F, 3) faces of its subdivided collision
     mesh and (F,) the zone each face belongs to (0: none). Built once per Hand."""
-    key = id(hand)
-    if key not in _PATCHES:
+    if hand not in _PATCHES:
         import trimesh
         from scipy.spatial import cKDTree
 
@@ -122,8 +122,8 @@ def zone_patches(hand) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
                     break
                 verts, faces = trimesh.remesh.subdivide(verts, faces, face_index=straddle)
             patches[name] = (np.asarray(verts), np.asarray(faces), zone_at(verts[faces].mean(1)))
-        _PATCHES[key] = patches
-    return _PATCHES[key]
+        _PATCHES[hand] = patches
+    return _PATCHES[hand]
 
 
 def object_mesh(obj, T_palm_objectcentred: np.ndarray) -> SceneMesh:

@@ -9,7 +9,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from cotograsp_sdk.io import atomic_write  # noqa: E402
