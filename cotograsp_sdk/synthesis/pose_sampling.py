@@ -24,8 +24,12 @@ from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import sample_collision_free
 from cotograsp_sdk.ops.sampling import voxel_downsample
 
-#: Configurations whose handprints make up a template's sub-workspace.
-SUB_WORKSPACE_CONFIGS = 400
+#: Configurations whose handprints make up a template's sub-workspace. Runs are seeded, so
+#: every run of a topology samples poses from the same draw: 2000 (was 400) give 20 % more
+#: points for Allegro M3, and on the iteration cells strict SR 40.6 -> 49.0 % (Allegro) and
+#: 6.2 -> 6.2 % (Shadow), at 0.8-1.2 s (Allegro) / 2.5-2.7 s (Shadow) once per topology and
+#: process (docs/results.md).
+SUB_WORKSPACE_CONFIGS = 2000
 #: Voxel of the sub-workspace (seed: ~5 mm).
 SUB_WORKSPACE_VOXEL_M = 0.005
 #: Gap left between the palm and the hull point for palm topologies (metres): inside the 5 mm
