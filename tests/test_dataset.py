@@ -17,6 +17,10 @@ from cotograsp_sdk.dataset.loader import GraspDataset
 from cotograsp_sdk.dataset.run import run_dataset
 from helpers import children as _children, survivors
 
+#: How long an interrupted run may take to exit (s): seconds when idle; on a machine running
+#: other jobs (a bench beside the suite) it took over 60 s once.
+STOP_TIMEOUT_S = 240
+
 
 @pytest.fixture(scope="module")
 def objects_dir(tmp_path_factory):
@@ -96,7 +100,7 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     proc = _start_dataset(objects_dir, out)
     _wait_until_done(out, 1)
     os.killpg(proc.pid, sig) if sig == signal.SIGKILL else proc.send_signal(sig)
-    proc.wait(timeout=60)
+    proc.wait(timeout=STOP_TIMEOUT_S)
     m = json.loads((out / "manifest.json").read_text())
     done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
     assert 1 <= len(done_at_kill) < 9, "the run finished before the signal: nothing was tested"

@@ -30,6 +30,8 @@ PATCH_REACH_M = 0.008
 OBJECT_FRAME_MARGIN = 2.0
 #: ... and every contact point with this much room to the picture's edge (metres).
 CONTACT_FRAME_MARGIN_M = 0.01
+#: A hand picture frames the hand's bounding sphere with this margin (a little white around it).
+HAND_FRAME_MARGIN = 1.05
 
 
 @dataclass
@@ -166,7 +168,7 @@ def hand_scene(hand, q: np.ndarray, zones: set[int] | None = None, title: str = 
     meshes = hand_meshes(hand, q, zones)
     verts = np.concatenate([m.vertices for m in meshes])
     centre = (verts.max(0) + verts.min(0)) / 2
-    radius = float(np.linalg.norm(verts - centre, axis=1).max()) * 1.05
+    radius = float(np.linalg.norm(verts - centre, axis=1).max()) * HAND_FRAME_MARGIN
     return Scene(meshes, None, centre, radius, _unit(np.asarray(hand.spec.palm_direction, float)),
                  finger_direction(hand), title=title, legend_zones=sorted(zones))
 
