@@ -84,7 +84,7 @@ def write_report(out: Path, summary: dict, meta: dict, protocols: list[str], cel
     gallery = sorted(out.glob("gallery/*.png"))
     if gallery:
         lines += ["## Gallery", "", f"The first held and the first failed grasp of each hand and topology under "
-                  f"{protocols[0]}; each has a one-grasp file that `coto view` opens.", ""]
+                  f"{protocols[0]}; each has a one-grasp file that `coto view` opens (commands run from this folder).", ""]
         for g in gallery:
             lines += [f"**{_caption(g)}**: `{_view_command(out, g, protocols[0])}`", "", f"![]({g.relative_to(out)})", ""]
     path = out / "report.md"
@@ -98,7 +98,8 @@ def _caption(picture: Path) -> str:
 
 
 def _view_command(out: Path, picture: Path, protocol: str) -> str:
-    return f"coto view {out / picture.relative_to(out).with_suffix('.json')} --sim --protocol {protocol}"
+    """Relative to the report's folder, so the report still works when the folder is moved."""
+    return f"coto view {picture.relative_to(out).with_suffix('.json')} --sim --protocol {protocol}"
 
 
 def write_html(out: Path, lines: list[str], gallery: list[Path], protocol: str) -> Path:
@@ -117,7 +118,7 @@ def write_html(out: Path, lines: list[str], gallery: list[Path], protocol: str) 
     page = (f"<!doctype html><html><head><meta charset=\"utf-8\"><title>CoToGrasp benchmark</title>"
             f"<style>{REPORT_CSS}</style></head><body>{body}"
             + (f"<h2>Gallery</h2><p>The first held and the first failed grasp of each hand and topology under "
-               f"{html.escape(protocol)}; click a picture for full size.</p><div class=\"gallery\">{cards}</div>" if gallery else "")
+               f"{html.escape(protocol)}; click a picture for full size; run the commands from this folder.</p><div class=\"gallery\">{cards}</div>" if gallery else "")
             + "</body></html>\n")
     path = out / "report.html"
     atomic_write_text(path, page)
