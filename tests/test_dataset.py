@@ -17,10 +17,6 @@ from cotograsp_sdk.dataset.loader import GraspDataset
 from cotograsp_sdk.dataset.run import run_dataset
 from helpers import children as _children, survivors
 
-#: How long an interrupted run may take to exit (s): seconds when idle; on a machine running
-#: other jobs (a bench beside the suite) it took over 60 s once.
-STOP_TIMEOUT_S = 240
-
 
 @pytest.fixture(scope="module")
 def objects_dir(tmp_path_factory):
@@ -77,7 +73,11 @@ def _start_dataset(objects_dir, out) -> subprocess.Popen:
     """`coto dataset` in a subprocess of its own session: 9 quick units, one worker."""
     cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
            "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
-    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    # SIGINT back to its default in the child: a suite started from a background job (`cmd &` in
+    # a script) inherits SIGINT ignored, and Python then installs no Ctrl-C handler, so the
+    # signal this test sends would be ignored (seen: the run went on to the end).
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _wait_until_done(out, n: int, timeout_s: float = 240) -> dict:
@@ -100,7 +100,7 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     proc = _start_dataset(objects_dir, out)
     _wait_until_done(out, 1)
     os.killpg(proc.pid, sig) if sig == signal.SIGKILL else proc.send_signal(sig)
-    proc.wait(timeout=STOP_TIMEOUT_S)
+    proc.wait(timeout=60)
     m = json.loads((out / "manifest.json").read_text())
     done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
     assert 1 <= len(done_at_kill) < 9, "the run finished before the signal: nothing was tested"
