@@ -72,6 +72,10 @@ def test_view_bad_input(capsys, posed, tmp_path):
     assert code == 1 and "--sim replays a grasp" in err
     code, _, err = run_cli(capsys, "view", str(posed[1]), "--port", "70000")
     assert code == 1 and "--port 70000" in err
+    code, _, err = run_cli(capsys, "view", str(posed[1]), "--stop-after", "-1")
+    assert code == 1 and "--stop-after -1.0: use a positive number of seconds" in err
+    code, _, err = run_cli(capsys, "view", str(posed[1]), "--hand", "allegro")
+    assert code == 1 and "one of them" in err
 
 
 def _start(args: list[str]) -> tuple[subprocess.Popen, str]:
