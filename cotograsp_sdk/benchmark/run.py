@@ -111,5 +111,5 @@ def _gallery(out: Path, cells, unit_of: dict, proto: str) -> None:
         hand = hands.setdefault(c.hand, load_hand(c.hand))
         obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
         write_grasp_file(stem.with_suffix(".json"), GraspFile(
-            hand=hand.name, object=GraspedObject(path=str(obj.path.resolve()), scale=obj.scale), grasps=[g]))
+            hand=hand.name, object=GraspedObject(path=portable_path(obj.path), scale=obj.scale), grasps=[g]))
         save_grasp_picture(stem.with_suffix(".png"), hand, obj, g, title=f"{outcome} ({proto}): {c.hand} {c.topology} on {c.object}")

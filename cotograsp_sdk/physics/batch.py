@@ -14,8 +14,11 @@ _WORKER: dict = {}
 
 
 def object_path(grasp_file: GraspFile, base: Path) -> Path:
-    """The file's object: absolute, or relative to the grasp file's folder `base`."""
-    p = Path(grasp_file.object.path)
+    """The file's object: portable (`pybullet_data:...`), absolute, or relative to the grasp
+    file's folder `base`."""
+    from cotograsp_sdk.objects.sets import local_path
+
+    p = local_path(grasp_file.object.path)
     return p if p.is_absolute() else base / p
 
 

@@ -62,8 +62,10 @@ class GraspFileView:
             from cotograsp_sdk.errors import CotoError
 
             raise CotoError(f"grasp file {path}: no grasps to show")
-        obj_path = Path(self.file.object.path)
-        self.obj = load_object(obj_path if obj_path.is_absolute() else path.parent / obj_path, scale=self.file.object.scale)
+        from cotograsp_sdk.physics.batch import object_path
+
+        obj_path = object_path(self.file, path.resolve().parent)
+        self.obj = load_object(obj_path, total_scale=self.file.object.scale)  # the file records the total scale
         self.geometry = ObjectGeometry(self.obj)
         self.server, self.protocol = server, sim_protocol
         self._contacts: dict[int, tuple[np.ndarray, np.ndarray]] = {}
