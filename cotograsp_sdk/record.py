@@ -149,7 +149,7 @@ class GraspRecord(RecordModel):
             if values is None:
                 continue
             missing = [j for j in hand.spec.joints if j not in values]
-            unknown = [j for j in values if j not in hand.spec.joints]
+            unknown = [j for j in values if j not in hand.spec.joints and j not in hand.model.mimic]
             if missing:
                 problems.append(f"{where}.{key}: missing {', '.join(map(repr, missing))}")
             if unknown:
@@ -159,6 +159,13 @@ class GraspRecord(RecordModel):
                 v = values.get(j)
                 if v is not None and not (lo - JOINT_LIMIT_TOLERANCE_RAD <= v <= hi + JOINT_LIMIT_TOLERANCE_RAD):
                     problems.append(f"{where}.{key}.{j}: {v} rad is outside the joint limits [{lo:.4f}, {hi:.4f}]")
+            if not missing:  # <mimic> followers, where given, agree with their leaders
+                expected = hand.model.coupled_values(np.array([values[j] for j in hand.spec.joints]))
+                for j, v in values.items():
+                    if j in expected and abs(v - expected[j]) > JOINT_LIMIT_TOLERANCE_RAD:
+                        m = hand.model.mimic[j]
+                        problems.append(f"{where}.{key}.{j}: {v} does not follow {m.leader!r} "
+                                        f"({m.multiplier} x {m.leader} + {m.offset} = {expected[j]:.5f})")
         return problems
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 import pytorch_kinematics as pk
@@ -19,6 +20,18 @@ from torch import Tensor
 from cotograsp_sdk.embodiment.loading import Embodiment
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.kinematics.collision_geometry import mesh_files, parse_urdf
+
+
+#: URDF joint types that move (the rest are fixed or unsupported by the SDK).
+MOVABLE_TYPES = ("revolute", "prismatic", "continuous")
+
+
+class Mimic(NamedTuple):
+    """A URDF `<mimic>`: the follower's value is multiplier x the leader's + offset."""
+
+    leader: str
+    multiplier: float
+    offset: float
 
 
 #: Range given to a `continuous` joint whose URDF has no <limit> lower/upper (radians): one
@@ -57,6 +70,9 @@ class HandModel:
         for j, v in self.spec.frozen_joints.items():
             base[pk_joints.index(j)] = v
         self._pk_base = base.to(self.device)
+        # <mimic> followers, leaders first (a leader may itself follow another joint).
+        self._mimic_order = [(pk_joints.index(f), pk_joints.index(m.leader), m.multiplier, m.offset)
+                             for f, m in self.mimic.items()]
         self.link_names: list[str] = [link.name for link in self.urdf.robot.links]
         self._fk_frames = self.chain.get_frame_indices(*self.link_names)
         lower, upper = [], []
@@ -70,6 +86,30 @@ class HandModel:
         self._palm_index = self.link_names.index(self.spec.palm_link)
 
     # -- structure -----------------------------------------------------------------
+    @cached_property
+    def mimic(self) -> dict[str, "Mimic"]:
+        """URDF joints that follow another through `<mimic>` (value = multiplier x leader +
+        offset), follower -> Mimic, ordered so that every leader comes before its followers.
+        They are not optimised: FK, the physics check and the records derive them."""
+        found = {j.name: Mimic(j.mimic.joint, float(j.mimic.multiplier if j.mimic.multiplier is not None else 1.0),
+                               float(j.mimic.offset or 0.0))
+                 for j in self.urdf.robot.joints if j.mimic is not None and j.type in MOVABLE_TYPES}
+        ordered: dict[str, Mimic] = {}
+        while len(ordered) < len(found):
+            ready = [f for f, m in found.items() if f not in ordered and (m.leader not in found or m.leader in ordered)]
+            if not ready:  # a cycle: reported by _check_against_urdf
+                break
+            ordered.update((f, found[f]) for f in ready)
+        return ordered
+
+    def coupled_values(self, q: Tensor | np.ndarray) -> dict[str, float]:
+        """The <mimic> followers' values (radians or metres) at joints q (D,), spec order."""
+        values = dict(self.spec.frozen_joints) | self.joint_dict(q, coupled=False)
+        out = {}
+        for f, m in self.mimic.items():
+            values[f] = out[f] = m.multiplier * values.get(m.leader, 0.0) + m.offset
+        return out
+
     @property
     def dof(self) -> int:
         return len(self.spec.joints)
@@ -88,7 +128,8 @@ class HandModel:
         spec, emb = self.spec, self.embodiment
         problems = []
         links = {link.name for link in self.urdf.robot.links}
-        movable = {j.name for j in self.urdf.robot.joints if j.type in ("revolute", "prismatic", "continuous")}
+        movable = {j.name for j in self.urdf.robot.joints if j.type in MOVABLE_TYPES}
+        followers = {j.name: j.mimic.joint for j in self.urdf.robot.joints if j.mimic is not None and j.name in movable}
         all_joints = {j.name for j in self.urdf.robot.joints}
 
         def bad(key: tuple, msg: str) -> None:
@@ -101,10 +142,21 @@ class HandModel:
                 bad(("joints", i), f"joint {j!r} is not in the URDF; movable joints: {', '.join(sorted(movable))}")
             elif j not in movable:
                 bad(("joints", i), f"joint {j!r} is fixed in the URDF; list only movable joints")
+            elif j in followers:
+                bad(("joints", i), f"joint {j!r} follows {followers[j]!r} through <mimic> in the URDF: list "
+                                   f"{followers[j]!r} only (the SDK derives its followers)")
         for j in spec.frozen_joints:
             if j not in movable:
                 bad(("frozen_joints", j), f"joint {j!r} is not a movable URDF joint")
-        unlisted = sorted(movable - set(spec.joints) - set(spec.frozen_joints))
+            elif j in followers:
+                bad(("frozen_joints", j), f"joint {j!r} follows {followers[j]!r} through <mimic>: freeze the leader")
+        for f, leader in followers.items():
+            if leader not in movable:
+                bad(("urdf",), f"<mimic> of joint {f!r} names {leader!r}, which is not a movable URDF joint")
+        if len(self.mimic) < len(followers):
+            bad(("urdf",), f"<mimic> joints follow each other in a cycle: "
+                           f"{sorted(set(followers) - set(self.mimic))}")
+        unlisted = sorted(movable - set(spec.joints) - set(spec.frozen_joints) - set(followers))
         if unlisted:
             bad(("joints",), f"movable URDF joints missing from `joints` (or `frozen_joints`): {unlisted}")
         for zi, zone in enumerate(spec.zones):
@@ -151,6 +203,8 @@ class HandModel:
         """
         th = self._pk_base.expand(q.shape[0], -1).clone()
         th[:, self._spec_to_pk] = q.to(self.dtype)
+        for follower, leader, multiplier, offset in self._mimic_order:
+            th[:, follower] = multiplier * th[:, leader] + offset
         mats = self.chain.forward_kinematics(th, frame_indices=self._fk_frames)
         T = torch.stack([mats[name].get_matrix() for name in self.link_names], dim=1)
         T_palm_root = torch.linalg.inv(T[:, self._palm_index])
@@ -164,5 +218,8 @@ class HandModel:
     def clamp(self, q: Tensor) -> Tensor:
         return torch.maximum(torch.minimum(q, self.upper), self.lower)
 
-    def joint_dict(self, q: Tensor | np.ndarray) -> dict[str, float]:
-        return {j: float(v) for j, v in zip(self.spec.joints, list(np.asarray(q, dtype=float)))}
+    def joint_dict(self, q: Tensor | np.ndarray, coupled: bool = True) -> dict[str, float]:
+        """Joint name -> value for q (D,), spec order; with `coupled`, the <mimic> followers too
+        (what a grasp record stores: every moving joint of the hand)."""
+        values = {j: float(v) for j, v in zip(self.spec.joints, list(np.asarray(q, dtype=float)))}
+        return values | self.coupled_values(q) if coupled and self.mimic else values

@@ -119,13 +119,18 @@ class HandSimulator:
         self.joint_ids = [names[j] for j in hand.spec.joints]
         self.efforts = [max(p.getJointInfo(self.body, i, physicsClientId=c)[10], 0.1) for i in self.joint_ids]
         self.speeds = [p.getJointInfo(self.body, i, physicsClientId=c)[11] or DEFAULT_MAX_JOINT_SPEED for i in self.joint_ids]
+        # Joints the spec does not optimise: frozen ones hold their value, <mimic> followers
+        # track their leader (PyBullet ignores <mimic>); both by position control at full effort.
+        self.derived_ids = {j: names[j] for j in [*hand.spec.frozen_joints, *hand.model.mimic]}
+        self.follower_columns = [(hand.spec.joints.index(m.leader), names[f], m.multiplier)
+                                 for f, m in hand.model.mimic.items() if m.leader in hand.spec.joints]
         for a, b in [tuple(x) for x in hand.spec.self_collision.ignore_pairs] + self._adjacent_pairs():
             if a in self.link_index and b in self.link_index:
                 p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         for i in range(-1, p.getNumJoints(self.body, physicsClientId=c)):
             p.changeDynamics(self.body, i, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
                              rollingFriction=0.0, jointDamping=0.0, physicsClientId=c)
-        for i in self.joint_ids:  # revolute joints start with velocity motors on: switch them off
+        for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
 
     def _adjacent_pairs(self) -> list[tuple[str, str]]:
@@ -150,6 +155,24 @@ class HandSimulator:
             p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=effort,
                                     positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN, maxVelocity=speed,
                                     physicsClientId=self.client)
+        for name, target in self._derived(q).items():
+            i = self.derived_ids[name]
+            info = p.getJointInfo(self.body, i, physicsClientId=self.client)
+            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=max(info[10], 0.1),
+                                    positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN,
+                                    maxVelocity=info[11] or DEFAULT_MAX_JOINT_SPEED, physicsClientId=self.client)
+
+    def _derived(self, q: np.ndarray) -> dict[str, float]:
+        """Frozen joints' and <mimic> followers' values at spec joints q."""
+        return dict(self.hand.spec.frozen_joints) | self.hand.model.coupled_values(q)
+
+    def _reset_joints(self, q: np.ndarray) -> None:
+        """Teleport every joint to spec joints q (derived joints with them), no stepping."""
+        c = self.client
+        for i, v in zip(self.joint_ids, q):
+            p.resetJointState(self.body, i, float(v), physicsClientId=c)
+        for name, v in self._derived(q).items():
+            p.resetJointState(self.body, self.derived_ids[name], float(v), physicsClientId=c)
 
     def static_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry) -> tuple[float, float]:
         """Deepest hand-object and hand-hand overlap (metres) PyBullet sees with the joints at q,
@@ -175,8 +198,7 @@ class HandSimulator:
         """Deepest overlap (metres) of each overlapping hand link (pybullet index) with the object,
         the joints set to q (no stepping)."""
         c = self.client
-        for i, v in zip(self.joint_ids, q):
-            p.resetJointState(self.body, i, float(v), physicsClientId=c)
+        self._reset_joints(q)
         p.performCollisionDetection(physicsClientId=c)
         depth: dict[int, float] = {}
         for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c):
@@ -248,7 +270,10 @@ class HandSimulator:
             local = R.T @ (on_hand - np.asarray(com))  # calculateJacobian wants the COM frame
             J, _ = p.calculateJacobian(self.body, link, local.tolist(), all_q, [0.0] * len(all_q), [0.0] * len(all_q),
                                        physicsClientId=c)
-            J = np.asarray(J)[:, [cols[self.joint_ids[k]] for k in joints]]  # (3, n) this finger's joints
+            J = np.asarray(J)
+            for leader, follower, multiplier in self.follower_columns:  # a leader moves its followers too
+                J[:, cols[self.joint_ids[leader]]] += multiplier * J[:, cols[follower]]
+            J = J[:, [cols[self.joint_ids[k]] for k in joints]]  # (3, n) this finger's joints
             g = J.T @ u  # joint-space direction that moves the point into the object
             move = J @ g
             if np.linalg.norm(move) < 1e-9:
@@ -281,8 +306,7 @@ class HandSimulator:
         p.changeDynamics(obj, -1, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
                          rollingFriction=0.0, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         q_pre, opening = self._pregrasp(q, obj, lower, upper)
-        for i, v in zip(self.joint_ids, q_pre):
-            p.resetJointState(self.body, i, float(v), physicsClientId=c)
+        self._reset_joints(q_pre)
         dt = proto.time_step_s
         res = SimResult(True, "held", pregrasp_opening=opening)
         phase, steps = ["approach"], [0]  # mutable: the phases below set them
