@@ -4,6 +4,7 @@ from __future__ import annotations
 
 
 from cotograsp_sdk.embodiment.loading import load_embodiment
+from cotograsp_sdk.embodiment.pybullet_meshes import convert_meshes
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
@@ -183,6 +184,12 @@ def cmd_validate(args) -> int:
     zones = ", ".join(f"{z}:{n}" for z, n in summary["zones"].items())
     print(f"{args.file}: valid. hand {summary['name']!r}, {summary['dof']} joints, "
           f"{len(summary['zones'])} zones (handprint points per zone {zones})")
+    if summary["coupled_joints"]:
+        print(f"  {len(summary['coupled_joints'])} joints follow others through <mimic>: "
+              + ", ".join(f"{f} <- {leader}" for f, leader in summary["coupled_joints"].items()))
+    if summary["meshes_to_convert"]:
+        print(f"  {len(summary['meshes_to_convert'])} meshes are in formats PyBullet cannot load; "
+              "`coto embodiment add` converts them to OBJ in its copy (checked: the converted hand loads)")
     return 0
 
 
@@ -193,13 +200,17 @@ def cmd_add(args) -> int:
         existing = reg.registration(emb.name)
         raise CotoError(f"a hand named {emb.name!r} is already registered by {existing.provider} ({existing.spec_path}); "
                         "rename yours (the `name:` field) or remove the other")
-    validate(emb)
-    target = install_local(emb, files_to_copy(emb))
+    _, summary = validate(emb)
+    urdf_rel = emb.urdf_path.relative_to(emb.folder)
+    target = install_local(emb, files_to_copy(emb), finish=lambda folder: convert_meshes(emb, folder / urdf_rel))
     get_registry(refresh=True)
     if args.json:
-        print_json({"name": emb.name, "folder": str(target)})
+        print_json({"name": emb.name, "folder": str(target), "converted_meshes": summary["meshes_to_convert"]})
         return 0
     print(f"added hand {emb.name!r} to the local store: {target}")
+    if summary["meshes_to_convert"]:
+        print(f"converted {len(summary['meshes_to_convert'])} meshes PyBullet cannot load to OBJ in the stored copy: "
+              f"{', '.join(summary['meshes_to_convert'][:5])}{' ...' if len(summary['meshes_to_convert']) > 5 else ''}")
     return 0
 
 

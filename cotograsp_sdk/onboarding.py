@@ -11,6 +11,7 @@ from pathlib import Path
 import torch
 
 from cotograsp_sdk.embodiment.loading import Embodiment
+from cotograsp_sdk.embodiment.pybullet_meshes import check_loads
 from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.hand import Hand
@@ -42,7 +43,10 @@ def validate(emb: Embodiment) -> tuple[Hand, dict]:
             raise SpecError(str(emb.spec_path), [(emb.line_of("poses", name), f"poses.{name}",
                 f"the {name} pose self-collides between {hits}; fix the pose or add these to self_collision.ignore_pairs")])
     counts = {int(z): int((hp.zone == z).sum()) for z in hp.zone_ids()}
-    return hand, {"name": emb.name, "dof": hand.model.dof, "zones": counts, "curl_towards_palm_m": curl}
+    converted = check_loads(emb)  # the physics check can load it (after the conversions `add` makes)
+    return hand, {"name": emb.name, "dof": hand.model.dof, "zones": counts, "curl_towards_palm_m": curl,
+                  "coupled_joints": {f: m.leader for f, m in hand.model.mimic.items()},
+                  "meshes_to_convert": converted}
 
 
 def files_to_copy(emb: Embodiment) -> list[Path]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import shutil
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -134,12 +135,13 @@ def get_embodiment(name: str) -> Embodiment:
     return get_registry().get(name)
 
 
-def install_local(emb: Embodiment, files: list[Path]) -> Path:
+def install_local(emb: Embodiment, files: list[Path], finish: Callable[[Path], object] | None = None) -> Path:
     """Copy a validated hand's YAML and the files it needs into the local store.
 
     `files` are absolute paths inside the YAML's folder (URDF, meshes); their
     relative layout is kept so the YAML's relative paths still resolve. The copy is
     made in a temporary folder and renamed into place, so a failure registers nothing.
+    `finish(folder)` may change the copy before it is renamed (mesh conversion).
     """
     target = local_hands_dir() / emb.name
     if target.exists():
@@ -154,6 +156,8 @@ def install_local(emb: Embodiment, files: list[Path]) -> Path:
             rel = f.relative_to(emb.folder)
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(f, tmp / rel)
+        if finish is not None:
+            finish(tmp)
         os.replace(tmp, target)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
