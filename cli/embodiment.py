@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import sys
 
 from cotograsp_sdk.embodiment.loading import load_embodiment
 from cotograsp_sdk.embodiment.pybullet_meshes import convert_meshes
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
-from cotograsp_sdk.onboarding import files_to_copy, validate
+from cotograsp_sdk.onboarding import MIN_ZONE_POINTS, files_to_copy, validate
 from cotograsp_sdk.plugins.registry import get_registry, install_local, remove_local
 from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.kinematics.hand_model import joint_range
@@ -184,6 +185,11 @@ def cmd_validate(args) -> int:
     zones = ", ".join(f"{z}:{n}" for z, n in summary["zones"].items())
     print(f"{args.file}: valid. hand {summary['name']!r}, {summary['dof']} joints, "
           f"{len(summary['zones'])} zones (handprint points per zone {zones})")
+    few = {z: n for z, n in summary["zones"].items() if n < MIN_ZONE_POINTS}
+    if few:
+        print(f"  warning: zones with fewer than {MIN_ZONE_POINTS} handprint points ({', '.join(f'{z}:{n}' for z, n in few.items())}) "
+              "give the network and the label check few points to decide by: these zones have little "
+              "surface; check their `links` and `where` cuts")
     if summary["coupled_joints"]:
         print(f"  {len(summary['coupled_joints'])} joints follow others through <mimic>: "
               + ", ".join(f"{f} <- {leader}" for f, leader in summary["coupled_joints"].items()))
@@ -204,14 +210,43 @@ def cmd_add(args) -> int:
     urdf_rel = emb.urdf_path.relative_to(emb.folder)
     target = install_local(emb, files_to_copy(emb), finish=lambda folder: convert_meshes(emb, folder / urdf_rel))
     get_registry(refresh=True)
+    hand = Hand(get_registry().get(emb.name))
+    from tqdm import tqdm
+
+    with tqdm(total=1, desc="workspace", unit="step", file=sys.stderr, disable=args.json) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
+    network = network_statement(hand)
     if args.json:
-        print_json({"name": emb.name, "folder": str(target), "converted_meshes": summary["meshes_to_convert"]})
+        print_json({"name": emb.name, "folder": str(target), "converted_meshes": summary["meshes_to_convert"],
+                    "workspace_points": len(ws.points), "network": network})
         return 0
     print(f"added hand {emb.name!r} to the local store: {target}")
     if summary["meshes_to_convert"]:
         print(f"converted {len(summary['meshes_to_convert'])} meshes PyBullet cannot load to OBJ in the stored copy: "
               f"{', '.join(summary['meshes_to_convert'][:5])}{' ...' if len(summary['meshes_to_convert']) > 5 else ''}")
+    print(f"workspace: {len(ws.points)} points ({ws.cache_path})")
+    print(f"network: {network}")
     return 0
+
+
+def network_statement(hand: Hand) -> str:
+    """Which contact network `coto grasp` will use for `hand`, and what to do when there is none."""
+    info = _checkpoint_info(hand.embodiment.checkpoint_path)
+    name = hand.name
+    fallback = (f"`coto grasp --hand {name} --no-network` works now (template zones projected onto the object); "
+                f"`coto train --hand {name}` trains its own network")
+    if not info["present"]:
+        return f"none yet: {fallback}"
+    if "problem" in info:
+        return f"its checkpoint is unusable ({info['problem']}): {fallback}"
+    if info["spec_hash"] != hand.embodiment.spec_hash:
+        return (f"its checkpoint {info['path']} was trained for spec {info['spec_hash']}, not this one "
+                f"({hand.embodiment.spec_hash}): {fallback}")
+    return f"its own, {info['path']} ({info['steps']} training steps)"
 
 
 def cmd_remove(args) -> int:

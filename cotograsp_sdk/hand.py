@@ -94,9 +94,11 @@ class Hand:
         mask = self.contacts(points_objectcentred, geometry)
         return recognise(observed_zones(self.handprint.zone, mask), self.topologies)
 
-    def workspace(self, params: WorkspaceParams = WorkspaceParams()) -> Workspace:
+    def workspace(self, params: WorkspaceParams = WorkspaceParams(), progress=None) -> Workspace:
+        """The hand's workspace, built on first use (`progress(done, total)`: see build_workspace)."""
         if params not in self._workspaces:
-            self._workspaces[params] = load_or_build_workspace(self.model, self.handprint, self.collision, params)
+            self._workspaces[params] = load_or_build_workspace(self.model, self.handprint, self.collision, params,
+                                                               progress)
         return self._workspaces[params]
 
 

@@ -21,6 +21,9 @@ from cotograsp_sdk.network.checkpoint import META_NAME, WORKSPACE_NAME
 #: Mean move of the finger handprint points from the straight to the canonical pose
 #: along the palm direction must exceed this: fingers curl towards the palm side.
 MIN_CURL_TOWARDS_PALM_M = 0.003
+#: A zone with fewer handprint points than this gets a warning: its labels, barycentre and
+#: the label check rest on a handful of points (the shipped hands' smallest zone has 36).
+MIN_ZONE_POINTS = 20
 
 
 def validate(emb: Embodiment) -> tuple[Hand, dict]:

@@ -58,6 +58,13 @@ def test_add_then_use_by_name_then_remove(capsys, home, tmp_path):
     code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path))
     assert code == 0, err
     assert (local_hands_dir() / "myhand" / "embodiment.yaml").is_file()
+    # add builds the workspace, and says which network the hand will use (none: no checkpoint copied)
+    assert re.search(r"workspace: 8192 points \(.*myhand-[0-9a-f]{16}\.npz\)", out), out
+    assert "network: none yet: `coto grasp --hand myhand --no-network` works now" in out
+    code, out, err = run_cli(capsys, "grasp", "--hand", "myhand", "--topology", "M3", "--no-network", "--num", "1",
+                             "--out", str(tmp_path / "g.json"))
+    assert code == 0, err
+    assert json.loads((tmp_path / "g.json").read_text())["grasps"][0]["requested_topology"] == "M3"
     code, out, _ = run_cli(capsys, "embodiment", "list", "--json")
     assert {r["name"]: r["source"] for r in json.loads(out)}["myhand"] == "local"
     code, out, _ = run_cli(capsys, "embodiment", "show", "myhand", "--json")

@@ -8,6 +8,8 @@ Cached on disk, keyed by the embodiment's spec hash and the build parameters.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import hashlib
 import json
 import time
@@ -73,15 +75,23 @@ def workspace_cache_path(hand: HandModel, handprint: Handprint, params: Workspac
     return cache_dir() / "workspaces" / f"{hand.spec.name}-{digest}.npz"
 
 
-def build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollision, params: WorkspaceParams = WorkspaceParams()) -> Workspace:
+def build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollision, params: WorkspaceParams = WorkspaceParams(),
+                    progress: Callable[[int, int], None] | None = None) -> Workspace:
+    """The workspace of `hand` (see Workspace). `progress(done, total)` is told after the
+    configurations are sampled and after each batch of them is placed."""
     t0 = time.perf_counter()
     gen = torch.Generator().manual_seed(params.seed)
     q, accepted = sample_collision_free(hand, collision, params.num_configs, gen)
+    chunks = torch.split(q, BUILD_BATCH)
+    if progress is not None:
+        progress(1, len(chunks) + 1)
     thinned = []
     with torch.no_grad():
-        for chunk in torch.split(q, BUILD_BATCH):
+        for k, chunk in enumerate(chunks):
             pts = handprint.at(hand, chunk, normals=False).reshape(-1, 3)
             thinned.append(voxel_downsample(pts, params.voxel_m))
+            if progress is not None:
+                progress(k + 2, len(chunks) + 1)
     cloud = voxel_downsample(torch.cat(thinned), params.voxel_m)
     if len(cloud) < params.num_points:
         raise CotoError(f"{hand.spec.name}: the workspace has only {len(cloud)} distinct points; ask for fewer than {params.num_points}")
@@ -91,14 +101,16 @@ def build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollis
                      build_seconds=time.perf_counter() - t0, collision_free_fraction=accepted)
 
 
-def load_or_build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollision, params: WorkspaceParams = WorkspaceParams()) -> Workspace:
-    """The cached workspace when present, otherwise build it and cache it atomically."""
+def load_or_build_workspace(hand: HandModel, handprint: Handprint, collision: SelfCollision, params: WorkspaceParams = WorkspaceParams(),
+                            progress: Callable[[int, int], None] | None = None) -> Workspace:
+    """The cached workspace when present, otherwise build it (telling `progress`, see
+    build_workspace) and cache it atomically."""
     path = workspace_cache_path(hand, handprint, params)
     if path.is_file():
         data = np.load(path)
         return Workspace(points=torch.from_numpy(data["points"]), params=params, cache_path=path,
                          build_seconds=float(data["build_seconds"]), collision_free_fraction=float(data["collision_free_fraction"]))
-    ws = build_workspace(hand, handprint, collision, params)
+    ws = build_workspace(hand, handprint, collision, params, progress)
 
     def write(tmp: str) -> None:
         with open(tmp, "wb") as f:
