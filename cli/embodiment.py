@@ -194,8 +194,9 @@ def cmd_validate(args) -> int:
         print(f"  {len(summary['coupled_joints'])} joints follow others through <mimic>: "
               + ", ".join(f"{f} <- {leader}" for f, leader in summary["coupled_joints"].items()))
     if summary["meshes_to_convert"]:
-        print(f"  {len(summary['meshes_to_convert'])} meshes are in formats PyBullet cannot load; "
-              "`coto embodiment add` converts them to OBJ in its copy (checked: the converted hand loads)")
+        print(f"  {len(summary['meshes_to_convert'])} meshes PyBullet cannot load as written (format, or a package:// path); "
+              "`coto embodiment add` converts them to OBJ and names them by relative path in its copy "
+              "(checked: the hand so changed loads)")
     return 0
 
 
@@ -226,7 +227,7 @@ def cmd_add(args) -> int:
         return 0
     print(f"added hand {emb.name!r} to the local store: {target}")
     if summary["meshes_to_convert"]:
-        print(f"converted {len(summary['meshes_to_convert'])} meshes PyBullet cannot load to OBJ in the stored copy: "
+        print(f"made {len(summary['meshes_to_convert'])} meshes loadable by PyBullet in the stored copy: "
               f"{', '.join(summary['meshes_to_convert'][:5])}{' ...' if len(summary['meshes_to_convert']) > 5 else ''}")
     print(f"workspace: {len(ws.points)} points ({ws.cache_path})")
     print(f"network: {network}")

@@ -49,7 +49,7 @@ def test_glb_meshes_are_converted_at_add_and_the_stored_hand_loads(capsys, tmp_p
     assert refused
     code, out, err = run_cli(capsys, "embodiment", "validate", str(yaml_path))
     assert code == 0, err
-    assert "1 meshes are in formats PyBullet cannot load" in out
+    assert "1 meshes PyBullet cannot load as written" in out
     code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path), "--json")
     assert code == 0, err
     assert json.loads(out)["converted_meshes"] == ["meshes/tip.glb"]

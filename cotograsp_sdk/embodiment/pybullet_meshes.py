@@ -2,13 +2,15 @@
 
 Measured on pybullet 3.2.7: a URDF naming an OBJ, STL or DAE mesh loads; GLB and PLY are
 refused ("invalid mesh filename extension") and the whole URDF fails to load, visual
-elements included. Other formats trimesh reads (the handprint is sampled with trimesh, so
-they pass the rest of validation) are converted once, to OBJ next to the original, when the
-hand is added to the local store; `validate` checks the converted hand loads.
+elements included; so does a `package://` mesh URI (the example-robot-data Allegro's visual
+meshes). Other formats trimesh reads (the handprint is sampled with trimesh, so they pass the
+rest of validation) are converted once, to OBJ next to the original, and URIs made relative,
+when the hand is added to the local store; `validate` checks that the hand so changed loads.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import tempfile
@@ -30,35 +32,41 @@ CONVERTED_SUFFIX = ".obj"
 
 def unreadable_meshes(urdf_path: Path) -> dict[str, Path]:
     """Mesh filenames as the URDF writes them (collision and visual) that PyBullet cannot load
-    -> the file each resolves to."""
+    -> the file each resolves to: formats it does not read, and `package://` or `file://`
+    URIs, which it does not resolve (the SDK does: collision_geometry.resolve_mesh)."""
     found = {}
     for link in parse_urdf(urdf_path).robot.links:
         for el in [*link.collisions, *link.visuals]:
             mesh = el.geometry.mesh if el.geometry is not None else None
-            if mesh is not None and not mesh.filename.lower().endswith(PYBULLET_MESH_SUFFIXES):
+            if mesh is not None and (not mesh.filename.lower().endswith(PYBULLET_MESH_SUFFIXES) or "://" in mesh.filename):
                 found[mesh.filename] = resolve_mesh(urdf_path, mesh.filename)
     return found
 
 
 def convert_meshes(emb: Embodiment, urdf_path: Path) -> list[str]:
-    """Convert, in place under urdf_path's folder (a copy of the hand's), every mesh PyBullet
-    cannot load to OBJ and point the URDF at the converted files. Returns the names converted.
-    A mesh trimesh cannot read either is a SpecError naming it."""
+    """Make every mesh of the URDF at urdf_path (a copy of the hand's, changed in place)
+    loadable by PyBullet: formats it does not read converted to OBJ next to the original, and
+    every such mesh named by its path relative to the URDF. Returns the names changed. A mesh
+    trimesh cannot read either is a SpecError naming it."""
     meshes = unreadable_meshes(urdf_path)
     if not meshes:
         return []
     text = urdf_path.read_text()
     for written, path in meshes.items():
-        try:
-            mesh = trimesh.load(path, force="mesh")
-            if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-                raise ValueError("no triangles in it")
-            mesh.export(path.with_name(path.name + CONVERTED_SUFFIX), file_type="obj")
-        except Exception as err:  # noqa: BLE001 - trimesh's readers raise many kinds
-            raise SpecError(str(emb.spec_path), [(emb.line_of("urdf"), "urdf",
-                f"mesh {written!r} ({path.name}) is in a format PyBullet cannot load and could not be converted "
-                f"to OBJ ({err}); give the URDF {', '.join(PYBULLET_MESH_SUFFIXES)} meshes")]) from None
-        text = re.sub(rf'filename="{re.escape(written)}"', f'filename="{written}{CONVERTED_SUFFIX}"', text)
+        if not path.name.lower().endswith(PYBULLET_MESH_SUFFIXES):
+            converted = path.with_name(path.name + CONVERTED_SUFFIX)
+            try:
+                mesh = trimesh.load(path, force="mesh")
+                if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+                    raise ValueError("no triangles in it")
+                mesh.export(converted, file_type="obj")
+            except Exception as err:  # noqa: BLE001 - trimesh's readers raise many kinds
+                raise SpecError(str(emb.spec_path), [(emb.line_of("urdf"), "urdf",
+                    f"mesh {written!r} ({path.name}) is in a format PyBullet cannot load and could not be converted "
+                    f"to OBJ ({err}); give the URDF {', '.join(PYBULLET_MESH_SUFFIXES)} meshes")]) from None
+            path = converted
+        relative = os.path.relpath(path, urdf_path.parent)
+        text = re.sub(rf'filename="{re.escape(written)}"', f'filename="{relative}"', text)
     urdf_path.write_text(text)
     return sorted(meshes)
 
