@@ -29,6 +29,7 @@ from cotograsp_sdk.plugins.registry import get_embodiment
 from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching
 from cotograsp_sdk.topology.templates import HandTopologies, HandTopology, topologies_of
 from cotograsp_sdk.tolerances import CONTACT_DISTANCE_M
+from cotograsp_sdk.zones import ZONES
 
 
 class Hand:
@@ -93,6 +94,26 @@ class Hand:
         """As `recognise`, from handprint points already placed in the object's centred frame."""
         mask = self.contacts(points_objectcentred, geometry)
         return recognise(observed_zones(self.handprint.zone, mask), self.topologies)
+
+    def measured_finger_direction(self) -> np.ndarray:
+        """(3,) unit, palm frame: from the palm towards the fingers at the straight pose: from the
+        centre of the palm's handprint points to that of the fingers' (the thumb left out: it
+        sits beside the palm, and on Allegro its many points pulled the mean 70 deg off),
+        orthogonal to the palm normal. Read from the hand's geometry, so no hand's axes are
+        assumed; validation checks the spec's pose_sampling.finger_direction against it."""
+        n = np.asarray(self.spec.palm_direction, dtype=float)
+        n = n / np.linalg.norm(n)
+        pts = self.handprint_at(self.model.pose("straight"))[0].numpy()
+        part = np.array([ZONES[int(z)][1] for z in self.handprint.zone])
+        fingers = ~np.isin(part, ["palm", "thumb"])
+        if not fingers.any():  # a thumb-only hand: the thumb is the finger
+            fingers = part != "palm"
+        palm = pts[part == "palm"].mean(0) if (part == "palm").any() else np.zeros(3)
+        d = pts[fingers].mean(0) - palm
+        d = d - n * (d @ n)
+        if np.linalg.norm(d) < 1e-6:  # degenerate: any direction orthogonal to n
+            d = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+        return d / np.linalg.norm(d)
 
     def workspace(self, params: WorkspaceParams = WorkspaceParams(), progress=None) -> Workspace:
         """The hand's workspace, built on first use (`progress(done, total)`: see build_workspace)."""

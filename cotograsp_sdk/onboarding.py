@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from cotograsp_sdk.embodiment.loading import Embodiment
@@ -24,6 +25,9 @@ MIN_CURL_TOWARDS_PALM_M = 0.003
 #: A zone with fewer handprint points than this gets a warning: its labels, barycentre and
 #: the label check rest on a handful of points (the shipped hands' smallest zone has 36).
 MIN_ZONE_POINTS = 20
+#: The declared pose_sampling.finger_direction must lie within about 45 deg of the measured one
+#: (fingers spread and the thumb pull the mean off the middle finger's axis by 10-20 deg).
+MIN_FINGER_DIRECTION_COS = 0.7
 
 
 def validate(emb: Embodiment) -> tuple[Hand, dict]:
@@ -40,6 +44,13 @@ def validate(emb: Embodiment) -> tuple[Hand, dict]:
             f"fingers move {curl * 1000:.1f} mm along {emb.spec.palm_direction} from the straight to the canonical pose "
             f"(need > {MIN_CURL_TOWARDS_PALM_M * 1000:.0f} mm): the palm direction must point out of the palm, "
             "the side the fingers curl towards (or the canonical pose is not curled)")])
+    declared, measured = np.asarray(emb.spec.pose_sampling.finger_direction), hand.measured_finger_direction()
+    if declared @ measured < MIN_FINGER_DIRECTION_COS:
+        raise SpecError(str(emb.spec_path), [(emb.line_of("pose_sampling", "finger_direction") or emb.line_of("pose_sampling"),
+            "pose_sampling.finger_direction",
+            f"{list(declared)} disagrees with the hand: its fingers point along {np.round(measured, 2).tolist()} "
+            f"from the palm at the straight pose (palm frame; need cos > {MIN_FINGER_DIRECTION_COS}); "
+            "min_height_m is measured along this direction")])
     for name in ("open", "straight", "canonical"):
         hits = hand.collision.describe(hand.model.pose(name))
         if hits:

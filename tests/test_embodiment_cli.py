@@ -106,6 +106,8 @@ BAD_YAMLS = {
     "malformed": (lambda t: t.replace("joints: [", "joints: [[", 1), "", "malformed YAML"),
     "pose_outside_limits": (lambda t: t.replace("    joint_1.0: 0.4\n", "    joint_1.0: 2.4\n", 1), "poses.canonical.joint_1.0", "outside the joint limits"),
     "wrong_schema_version": (lambda t: t.replace("schema_version: 1", "schema_version: 7"), "schema_version", "this SDK reads schema_version: 1"),
+    "wrong_finger_direction": (lambda t: t.replace("finger_direction: [0, 0, 1]", "finger_direction: [0, 1, 0]"),
+                               "pose_sampling.finger_direction", "disagrees with the hand: its fingers point along"),
     "zero_contact_force": (lambda t: t.replace("squeeze: {distance_m: 0.01,", "squeeze: {contact_force_n: 0, distance_m: 0.01,"),
                            "contact_force_n", "greater than 0"),
 }

@@ -119,9 +119,16 @@ class PoseSampling(StrictModel):
 
     workspace_centre_m: Vec3
     radius_m: float = Field(gt=0, le=0.5)
+    finger_direction: Vec3 = Field([0.0, 0.0, 1.0], description="unit vector in the palm frame from the palm "
+                                   "towards the fingertips at the straight pose (validated against the geometry)")
     min_height_m: float = Field(ge=-MAX_LENGTH_M, le=MAX_LENGTH_M,
-                                description="minimum z (along the fingers) of the object's centre")
+                                description="minimum height of sub-workspace points along finger_direction")
     palm_clearance_m: float = Field(0.01, ge=0, le=MAX_LENGTH_M)
+
+    @field_validator("finger_direction")
+    @classmethod
+    def _finger_unit(cls, v: list[float]) -> list[float]:
+        return _check_unit(v, "finger_direction")
 
     @field_validator("workspace_centre_m")
     @classmethod

@@ -63,17 +63,8 @@ class Scene:
 
 
 def finger_direction(hand) -> np.ndarray:
-    """(3,) unit, palm frame: from the palm towards the fingers at the straight pose (mean of the
-    non-palm handprint points), orthogonal to the palm normal. Read from the hand, so no hand's
-    axes are assumed."""
-    n = _unit(np.asarray(hand.spec.palm_direction, dtype=float))
-    pts = hand.handprint_at(hand.model.pose("straight"))[0].numpy()
-    palm = hand.model.link_names.index(hand.spec.palm_link)
-    d = pts[hand.handprint.link_index.numpy() != palm].mean(0)
-    d = d - n * (d @ n)
-    if np.linalg.norm(d) < 1e-6:  # degenerate: any direction orthogonal to n
-        d = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
-    return _unit(d)
+    """(3,) unit, palm frame: from the palm towards the fingers (Hand.measured_finger_direction)."""
+    return hand.measured_finger_direction()
 
 
 def hand_meshes(hand, q: np.ndarray, zones: set[int] = frozenset()) -> list[SceneMesh]:

@@ -76,7 +76,7 @@ class PoseSampler:
             pts = voxel_downsample(H[:, mask].reshape(-1, 3), SUB_WORKSPACE_VOXEL_M).numpy()
             centre = np.asarray(ps.workspace_centre_m)
             keep = (np.linalg.norm(pts - centre, axis=1) < ps.radius_m) \
-                & ((pts - self.palm_centre) @ self.palm_dir > 0) & (pts[:, 2] >= ps.min_height_m)
+                & ((pts - self.palm_centre) @ self.palm_dir > 0) & (pts @ np.asarray(ps.finger_direction) >= ps.min_height_m)
             self._sub[zones] = pts[keep]
         return self._sub[zones]
 

@@ -154,6 +154,7 @@ self_collision:
 pose_sampling:                  # authors' official values for Allegro
   workspace_centre_m: [0.0, 0.025, 0.0]
   radius_m: 0.11
+  finger_direction: [0, 0, 1]   # palm -> fingertips, palm frame (checked against the geometry)
   min_height_m: -0.01
   palm_clearance_m: 0.01
 squeeze: {distance_m: 0.01, approach_distance_m: 0.10}
