@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from cotograsp_sdk.embodiment.loading import load_embodiment
-from cotograsp_sdk.embodiment.pybullet_meshes import convert_meshes
+from cotograsp_sdk.embodiment.pybullet_meshes import write_physics_urdf
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, workspace_cache_path
@@ -190,13 +190,18 @@ def cmd_validate(args) -> int:
         print(f"  warning: zones with fewer than {MIN_ZONE_POINTS} handprint points ({', '.join(f'{z}:{n}' for z, n in few.items())}) "
               "give the network and the label check few points to decide by: these zones have little "
               "surface; check their `links` and `where` cuts")
+    if summary["joints_without_effort"]:
+        from cotograsp_sdk.physics.simulate import MIN_JOINT_EFFORT_NM
+
+        print(f"  warning: the URDF declares no effort for {len(summary['joints_without_effort'])} joints "
+              f"({', '.join(summary['joints_without_effort'][:4])}{' ...' if len(summary['joints_without_effort']) > 4 else ''}); "
+              f"the physics check drives them with {MIN_JOINT_EFFORT_NM} N m: set <limit effort=...> to the motors' torque")
     if summary["coupled_joints"]:
         print(f"  {len(summary['coupled_joints'])} joints follow others through <mimic>: "
               + ", ".join(f"{f} <- {leader}" for f, leader in summary["coupled_joints"].items()))
     if summary["meshes_to_convert"]:
-        print(f"  {len(summary['meshes_to_convert'])} meshes PyBullet cannot load as written (format, or a package:// path); "
-              "`coto embodiment add` converts them to OBJ and names them by relative path in its copy "
-              "(checked: the hand so changed loads)")
+        print(f"  {len(summary['meshes_to_convert'])} meshes are in formats PyBullet cannot load; `coto embodiment add` "
+              "converts them to OBJ for the physics check (checked: the hand so converted loads)")
     return 0
 
 
@@ -209,7 +214,9 @@ def cmd_add(args) -> int:
                         "rename yours (the `name:` field) or remove the other")
     _, summary = validate(emb)
     urdf_rel = emb.urdf_path.relative_to(emb.folder)
-    target = install_local(emb, files_to_copy(emb), finish=lambda folder: convert_meshes(emb, folder / urdf_rel))
+    physics: dict = {}
+    target = install_local(emb, files_to_copy(emb),
+                           finish=lambda folder: physics.update(write_physics_urdf(emb, folder / urdf_rel)))
     get_registry(refresh=True)
     hand = Hand(get_registry().get(emb.name))
     from tqdm import tqdm
@@ -222,13 +229,17 @@ def cmd_add(args) -> int:
         ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
     network = network_statement(hand)
     if args.json:
-        print_json({"name": emb.name, "folder": str(target), "converted_meshes": summary["meshes_to_convert"],
+        print_json({"name": emb.name, "folder": str(target), "physics_urdf": physics,
                     "workspace_points": len(ws.points), "network": network})
         return 0
     print(f"added hand {emb.name!r} to the local store: {target}")
-    if summary["meshes_to_convert"]:
-        print(f"made {len(summary['meshes_to_convert'])} meshes loadable by PyBullet in the stored copy: "
-              f"{', '.join(summary['meshes_to_convert'][:5])}{' ...' if len(summary['meshes_to_convert']) > 5 else ''}")
+    if physics["converted"]:
+        print(f"physics URDF: {len(physics['converted'])} meshes converted to OBJ for PyBullet: "
+              f"{', '.join(physics['converted'][:5])}{' ...' if len(physics['converted']) > 5 else ''}")
+    if physics["decomposed"]:
+        print(f"physics URDF: {len(physics['decomposed'])} concave collision meshes replaced by their convex parts "
+              "(PyBullet collides with each mesh's hull): "
+              + ", ".join(f"{link} ({n})" for link, n in physics["decomposed"].items()))
     print(f"workspace: {len(ws.points)} points ({ws.cache_path})")
     print(f"network: {network}")
     return 0

@@ -57,10 +57,12 @@ def validate(emb: Embodiment) -> tuple[Hand, dict]:
             raise SpecError(str(emb.spec_path), [(emb.line_of("poses", name), f"poses.{name}",
                 f"the {name} pose self-collides between {hits}; fix the pose or add these to self_collision.ignore_pairs")])
     counts = {int(z): int((hp.zone == z).sum()) for z in hp.zone_ids()}
-    converted = check_loads(emb)  # the physics check can load it (after the conversions `add` makes)
+    physics = check_loads(emb)  # the physics check can load it (after the conversions `add` makes)
     return hand, {"name": emb.name, "dof": hand.model.dof, "zones": counts, "curl_towards_palm_m": curl,
                   "coupled_joints": {f: m.leader for f, m in hand.model.mimic.items()},
-                  "meshes_to_convert": converted}
+                  "meshes_to_convert": physics["converted"],
+                  "joints_without_effort": [j for j in emb.spec.joints
+                                            if not (getattr(hand.model.urdf.joint_map[j].limit, "effort", 0) or 0) > 0]}
 
 
 def files_to_copy(emb: Embodiment) -> list[Path]:

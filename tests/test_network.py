@@ -55,8 +55,9 @@ def test_aligned_knn_matches_the_exact_search_on_a_handprint(allegro):
     d, i = aligned_knn(H[..., :3], H[..., 3:], ws, 5, candidates=H.shape[1])
     torch.testing.assert_close(d, exact_d)
     d, i = aligned_knn(H[..., :3], H[..., 3:], ws, 5, candidates=32)
-    assert (d >= exact_d * 0.99 - 1e-5).all()  # never closer than the true neighbours (the exact
-    # matrix uses |y|^2 + |x|^2 - 2 x.y, which loses ~1e-5 m near zero)
+    assert (d >= exact_d * 0.99 - 3e-4).all()  # never closer than the true neighbours (the exact
+    # matrix uses |y|^2 + |x|^2 - 2 x.y in float32: near zero its square root is off by up to
+    # ~2e-4 m; measured 0.2 mm on a point 0 mm from a workspace point)
     near = exact_d[..., 0] < 0.02  # where the projection has weight (exp(-D / 10 mm))
     same = (i[..., 0] == exact_i[..., 0])[near].float().mean()
     assert same > 0.95, same

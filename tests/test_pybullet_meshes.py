@@ -1,5 +1,6 @@
-"""Meshes PyBullet cannot load (GLB) pass validation with a note, are converted to OBJ when the
-hand is added, and the stored hand loads into the physics check."""
+"""The physics URDF (embodiment/pybullet_meshes.py): meshes PyBullet cannot load (GLB) pass
+validation with a note and are converted when the hand is added; a concave link mesh is
+replaced by its convex parts; the stored hand loads into the physics check."""
 
 from __future__ import annotations
 
@@ -49,14 +50,17 @@ def test_glb_meshes_are_converted_at_add_and_the_stored_hand_loads(capsys, tmp_p
     assert refused
     code, out, err = run_cli(capsys, "embodiment", "validate", str(yaml_path))
     assert code == 0, err
-    assert "1 meshes PyBullet cannot load as written" in out
+    assert "1 meshes are in formats PyBullet cannot load" in out
     code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path), "--json")
     assert code == 0, err
-    assert json.loads(out)["converted_meshes"] == ["meshes/tip.glb"]
+    physics = json.loads(out)["physics_urdf"]
+    assert physics["converted"] == ["meshes/tip.glb"] and physics["decomposed"] == {}  # a sphere is its hull
     stored = tmp_path / "home" / "hands" / "glb-allegro"
-    assert (stored / "meshes" / "tip.glb.obj").is_file()
-    assert 'filename="meshes/tip.glb.obj"' in (stored / "allegro_hand_right.urdf").read_text()
-    assert 'filename="meshes/tip.glb"' in yaml_path.with_name("allegro_hand_right.urdf").read_text()  # source untouched
+    # The stored URDF stays the user's (its spec hash with it); the physics check gets its own.
+    assert (stored / "allegro_hand_right.urdf").read_bytes() == yaml_path.with_name("allegro_hand_right.urdf").read_bytes()
+    physics_urdf = (stored / "allegro_hand_right.pybullet.urdf").read_text()
+    assert 'filename="pybullet_parts/link_3.0_tip_0.obj"' in physics_urdf and "<visual" not in physics_urdf
+    assert (stored / "pybullet_parts" / "link_3.0_tip_0.obj").is_file()
     hand = load_hand("glb-allegro")
     sim = HandSimulator(hand)
     try:
@@ -72,3 +76,19 @@ def test_an_unreadable_mesh_is_named(capsys, tmp_path):
     code, out, err = run_cli(capsys, "embodiment", "validate", str(yaml_path))
     assert code != 0
     assert "tip.glb" in err
+
+
+def test_a_concave_link_mesh_is_decomposed_for_pybullet(capsys, tmp_path, monkeypatch):
+    """A fingertip given as a bowl (a hemisphere shell): its hull is a solid half-ball, which
+    PyBullet would collide with; the physics URDF gets its convex parts instead."""
+    monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
+    bowl = trimesh.creation.icosphere(subdivisions=3, radius=0.012)
+    bowl = bowl.slice_plane([0, 0, 0], [0, 0, -1])  # open at the top: hull 2.3 cm^3, shell ~0
+    yaml_path = _allegro_with_glb_tip(tmp_path / "src")
+    bowl.export(tmp_path / "src" / "meshes" / "tip.glb")
+    code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path), "--json")
+    assert code == 0, err
+    decomposed = json.loads(out)["physics_urdf"]["decomposed"]
+    assert set(decomposed) == {"link_3.0_tip"} and decomposed["link_3.0_tip"] >= 2
+    physics_urdf = (tmp_path / "home" / "hands" / "glb-allegro" / "allegro_hand_right.pybullet.urdf").read_text()
+    assert physics_urdf.count("pybullet_parts/link_3.0_tip_0_part") == decomposed["link_3.0_tip"]

@@ -56,13 +56,13 @@ def test_vendor_allegro_onboards_by_yaml_alone(capsys, tmp_path, monkeypatch, ve
     data = json.loads(out)
     assert data["source"] == "local" and len(data["joints"]) == 16
     assert {z["id"] for z in data["zones"]} == set(range(1, 18)) | {20, 21, 22}
-    # Its visual meshes are package:// URIs, which PyBullet does not resolve: the stored copy
-    # names them by relative path, and the physics check loads the hand.
+    # Its visual meshes are package:// URIs, which PyBullet does not resolve: the physics URDF
+    # leaves visuals out and names meshes by relative path, and the physics check loads it.
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.physics.protocol import PROTOCOLS
     from cotograsp_sdk.physics.simulate import HandSimulator
 
-    assert "package://" not in (stored / "urdf" / "allegro_right_hand.urdf").read_text()
+    assert "package://" not in (stored / "urdf" / "allegro_right_hand.pybullet.urdf").read_text()
     sim = HandSimulator(load_hand("erd-allegro"))
     try:
         sim._setup(PROTOCOLS["strict"])

@@ -15,6 +15,9 @@ import yaml
 from cotograsp_sdk.embodiment.schema import SCHEMA_VERSION, EmbodimentSpec
 from cotograsp_sdk.errors import SpecError
 
+#: The physics URDF `coto embodiment add` writes next to a hand's URDF (embodiment/pybullet_meshes.py):
+#: `hand.urdf` -> `hand.pybullet.urdf`.
+PHYSICS_URDF_SUFFIX = ".pybullet.urdf"
 #: Spec fields left out of spec_hash (see Embodiment.spec_hash).
 SYNTHESIS_ONLY_FIELDS = {"version", "description", "checkpoint", "energy_weights", "pose_sampling", "squeeze"}
 
@@ -182,6 +185,12 @@ class Embodiment:
     @property
     def urdf_path(self) -> Path:
         return (self.folder / self.spec.urdf).resolve()
+
+    @property
+    def physics_urdf_path(self) -> Path:
+        """The URDF the physics check loads: the physics URDF where `add` wrote one, else the URDF."""
+        derived = self.urdf_path.with_name(self.urdf_path.stem + PHYSICS_URDF_SUFFIX)
+        return derived if derived.is_file() else self.urdf_path
 
     @property
     def checkpoint_path(self) -> Path | None:

@@ -83,6 +83,22 @@ def resolve_mesh(urdf_path: Path, filename: str) -> Path:
     raise CotoError(f"mesh {filename!r} named in {urdf_path} not found next to the URDF (looked under {urdf_path.parent})")
 
 
+#: A collision mesh whose convex hull lies within this of its surface (metres, 90th percentile of
+#: hull-surface samples) is taken as its hull, as PyBullet takes it; a mesh whose hull strays
+#: farther is truly concave and is decomposed for PyBullet. 5 mm is the contact distance: nearer
+#: than that, the SDK and PyBullet agree on what touches (the Fourier hand's links: 1.0-2.7 mm).
+HULL_STRAY_M = 0.005
+#: Samples of a hull's surface for that test.
+HULL_TEST_SAMPLES = 2000
+
+
+def hull_stray_m(mesh: trimesh.Trimesh) -> float:
+    """90th percentile distance (metres) from points on the mesh's convex hull to the mesh."""
+    pts, _ = trimesh.sample.sample_surface(mesh.convex_hull, HULL_TEST_SAMPLES, seed=0)
+    _, dist, _ = trimesh.proximity.closest_point(mesh, pts)
+    return float(np.percentile(dist, 90))
+
+
 def _origin(collision) -> np.ndarray:
     return np.asarray(collision.origin, dtype=float) if collision.origin is not None else np.eye(4)
 
@@ -111,7 +127,12 @@ def link_collision_meshes(urdf_path: Path, urdf: yourdfpy.URDF | None = None) ->
                     raise CotoError(f"URDF {urdf_path}: link {link.name!r}: mesh {mesh_path} has no faces")
                 if g.mesh.scale is not None:
                     loaded.apply_scale(np.broadcast_to(np.asarray(g.mesh.scale, dtype=float), (3,)))
-                m = loaded
+                # PyBullet collides with a mesh's convex hull. Where the hull stays on the
+                # surface, the hull is the hand's surface here too (a hollow shell's inner walls
+                # would otherwise give handprint points up to 13 mm inside what PyBullet
+                # collides with: the Fourier palm); where it strays, the physics URDF gives
+                # PyBullet the mesh's convex parts instead (embodiment/pybullet_meshes.py).
+                m = loaded.convex_hull if hull_stray_m(loaded) <= HULL_STRAY_M else loaded
             else:
                 continue
             m.apply_transform(_origin(col))

@@ -35,6 +35,9 @@ from cotograsp_sdk.record import GraspRecord, SimulationRecord
 #: object out; opening the whole hand together swung the Shadow thumb into the object.
 PREGRASP_OPENING = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 PREGRASP_MAX_OVERLAP_M = 0.001
+#: Torque (N m) of a URDF joint that declares no effort (effort="0", as the Fourier hand's do):
+#: enough to move a finger, too little to hold much; `validate` warns about such joints.
+MIN_JOINT_EFFORT_NM = 0.1
 #: Joint speed limit (rad/s) for URDF joints that declare none (velocity="0").
 DEFAULT_MAX_JOINT_SPEED = 3.0
 #: Closing: fingers with a link this close to the object at the grasp close onto it (metres):
@@ -112,12 +115,12 @@ class HandSimulator:
         T_palm_root = hand.model.link_transforms(hand.model.pose("straight")[None])[0, root].numpy()
         pos, orn = T_palm_root[:3, 3], _quat(T_palm_root[:3, :3])
         flags = p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE
-        self.body = p.loadURDF(str(hand.embodiment.urdf_path), pos, orn, useFixedBase=True, flags=flags, physicsClientId=c)
+        self.body = p.loadURDF(str(hand.embodiment.physics_urdf_path), pos, orn, useFixedBase=True, flags=flags, physicsClientId=c)
         names = {p.getJointInfo(self.body, i, physicsClientId=c)[1].decode(): i for i in range(p.getNumJoints(self.body, physicsClientId=c))}
         self.link_index = {p.getJointInfo(self.body, i, physicsClientId=c)[12].decode(): i for i in names.values()}
         self.link_index[p.getBodyInfo(self.body, physicsClientId=c)[0].decode()] = -1
         self.joint_ids = [names[j] for j in hand.spec.joints]
-        self.efforts = [max(p.getJointInfo(self.body, i, physicsClientId=c)[10], 0.1) for i in self.joint_ids]
+        self.efforts = [max(p.getJointInfo(self.body, i, physicsClientId=c)[10], MIN_JOINT_EFFORT_NM) for i in self.joint_ids]
         self.speeds = [p.getJointInfo(self.body, i, physicsClientId=c)[11] or DEFAULT_MAX_JOINT_SPEED for i in self.joint_ids]
         # Joints the spec does not optimise: frozen ones hold their value, <mimic> followers
         # track their leader (PyBullet ignores <mimic>); both by position control at full effort.
@@ -158,7 +161,7 @@ class HandSimulator:
         for name, target in self._derived(q).items():
             i = self.derived_ids[name]
             info = p.getJointInfo(self.body, i, physicsClientId=self.client)
-            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=max(info[10], 0.1),
+            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=max(info[10], MIN_JOINT_EFFORT_NM),
                                     positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN,
                                     maxVelocity=info[11] or DEFAULT_MAX_JOINT_SPEED, physicsClientId=self.client)
 
