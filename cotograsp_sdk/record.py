@@ -116,6 +116,7 @@ class GraspRecord(RecordModel):
     engine_penetration_mm: Finite | None = None  # PyBullet's own deepest hand-object overlap
     engine_self_overlap_mm: Finite | None = None  # ... and between the hand's own links
     contact_imbalance: Finite | None = None  # 0..1, synthesis/stability.py: 0 = the contacts' pushes cancel
+    contact_closure: Finite | None = None  # Ferrari-Canny of the per-finger contacts at friction 0.6; -1: not in force closure
     simulation: dict[str, SimulationRecord] = {}  # protocol name -> outcome
 
     @field_validator("T_palm_objectfile", "T_palm_objectfile_approach")

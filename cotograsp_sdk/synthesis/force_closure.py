@@ -55,6 +55,19 @@ def distinct_contacts(points: np.ndarray) -> int:
     return len(kept)
 
 
+def ferrari_canny(wrenches: np.ndarray) -> float:
+    """Radius of the largest ball about the origin inside the hull of the unit wrenches (> 0 iff
+    force closure, in the wrenches' units); -1.0 when they do not span 6-D or miss the origin."""
+    if len(wrenches) < 7:
+        return -1.0
+    try:
+        hull = ConvexHull(wrenches)
+    except (QhullError, ValueError):  # degenerate: the wrenches do not span 6-D
+        return -1.0
+    radius = float(-hull.equations[:, -1].max())
+    return radius if radius > INTERIOR_MARGIN else -1.0
+
+
 def is_force_closure(wrenches: np.ndarray) -> bool:
     if len(wrenches) < 7:
         return False

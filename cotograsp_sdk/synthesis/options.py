@@ -26,6 +26,9 @@ class SynthesisOptions(BaseModel):
                                                    "energy_weights.wrench) to the optimisation energy")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
+    rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
+                                                     "at friction 0.6 first, then by balance (synthesis/stability.py; "
+                                                     "measured neutral, so off)")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -43,6 +46,7 @@ ABLATIONS: dict[str, dict] = {
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
     "no-balance-ranking": {"rank_by_balance": False},
+    "closure-ranking": {"rank_by_closure": True},
 }
 
 

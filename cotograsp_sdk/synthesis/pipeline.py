@@ -30,7 +30,7 @@ from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_co
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.synthesis.stability import contact_imbalance
+from cotograsp_sdk.synthesis.stability import contact_imbalance, part_force_closure
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
 from cotograsp_sdk.topology.recognition import observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
@@ -143,8 +143,9 @@ class GraspSynthesizer:
             if not accepted:
                 break
             optimised = self._optimise(accepted, topo, geo, obj, stats)
-            if opt.rank_by_balance:  # the best-balanced first (synthesis/stability.py)
-                optimised.sort(key=lambda g: g.contact_imbalance)
+            if opt.rank_by_closure or opt.rank_by_balance:  # the most stable first (synthesis/stability.py)
+                optimised.sort(key=lambda g: ((g.contact_closure <= 0) if opt.rank_by_closure else False,
+                                              g.contact_imbalance if opt.rank_by_balance else 0.0))
             for g in optimised:
                 stats.final_checks += 1
                 stats.final_passed += g.checks.final_check
@@ -258,7 +259,7 @@ class GraspSynthesizer:
         out = []
         for b, a in enumerate(accepted):
             T_b = T_best[b].double().numpy()  # T_palm_objectcentred after refinement
-            rec, pen, phys_pen, imbalance = self._recognise(q_best[b], T_b, geo)
+            rec, pen, phys_pen, imbalance, closure = self._recognise(q_best[b], T_b, geo, float(obj.extents.max()) / 2)
             T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
             approach = np.eye(4)
             approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
@@ -291,6 +292,7 @@ class GraspSynthesizer:
                 engine_penetration_mm=round(engine_pen * 1000, 3),
                 engine_self_overlap_mm=round(engine_self * 1000, 3),
                 contact_imbalance=round(imbalance, 4),
+                contact_closure=round(closure, 5),
             ))
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
@@ -325,17 +327,20 @@ class GraspSynthesizer:
             opt.step()
         return hand.model.clamp(qs.detach())
 
-    def _recognise(self, q, T_po, geo):
+    def _recognise(self, q, T_po, geo, radius_m: float):
         """Recognised topology (Hand.recognise, the one contact rule), deepest penetration
-        (metres) into the mesh and into its convex parts (what PyBullet collides with), and the
-        contact imbalance (synthesis/stability.py) of a final grasp at joints q (D,),
-        T_po = T_palm_objectcentred."""
+        (metres) into the mesh and into its convex parts (what PyBullet collides with), the
+        contact imbalance and the per-finger force-closure quality (synthesis/stability.py) of a
+        final grasp at joints q (D,), T_po = T_palm_objectcentred; radius_m (half the object's
+        largest extent) scales the torques."""
         Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition, penetration, imbalance share it
         touching = self.hand.contacts(Ho, geo)
         rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
         sdf, grad = geo.signed_distance_and_gradient(Ho)
-        imbalance = contact_imbalance(self.hand.handprint.zone, touching, sdf, grad)
-        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), imbalance
+        zone = self.hand.handprint.zone
+        imbalance = contact_imbalance(zone, touching, sdf, grad)
+        closure = part_force_closure(Ho[:, :3], zone, touching, sdf, grad, radius_m)
+        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), imbalance, closure
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,
