@@ -6,16 +6,12 @@ never installed); skipped with the reason when the registry cannot be reached.
 
 from __future__ import annotations
 
-import glob
 import json
-import subprocess
-import sys
-import zipfile
 
 import pytest
 
 from cotograsp_sdk.plugins.registry import get_registry
-from helpers import run_cli
+from helpers import run_cli, wheel_folder
 
 PACKAGE = "example-robot-data==6.0.0"
 PREFIX = "cmeel.prefix/share/example-robot-data/robots/allegro_hand_description/"
@@ -23,17 +19,7 @@ PREFIX = "cmeel.prefix/share/example-robot-data/robots/allegro_hand_description/
 
 @pytest.fixture(scope="module")
 def vendor_allegro(tmp_path_factory):
-    root = tmp_path_factory.mktemp("erd")
-    proc = subprocess.run([sys.executable, "-m", "pip", "download", "-q", "--no-deps", PACKAGE, "-d", str(root)],
-                          capture_output=True, text=True, timeout=300)
-    wheels = glob.glob(str(root / "*.whl"))
-    if proc.returncode != 0 or not wheels:
-        pytest.skip(f"cannot download {PACKAGE} (offline?): {proc.stderr.strip()[-300:]}")
-    with zipfile.ZipFile(wheels[0]) as z:
-        for name in z.namelist():
-            if name.startswith(PREFIX):
-                z.extract(name, root / "x")
-    return root / "x" / PREFIX
+    return wheel_folder(PACKAGE, PREFIX, tmp_path_factory.mktemp("erd"))
 
 
 def test_vendor_allegro_onboards_by_yaml_alone(capsys, tmp_path, monkeypatch, vendor_allegro):
