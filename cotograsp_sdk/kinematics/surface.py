@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,6 +80,18 @@ def transform_points(T: Tensor, points: Tensor, link_index: Tensor, normals: Ten
     return p, n
 
 
+@contextmanager
+def _quiet_trimesh():
+    """trimesh's log held at ERROR inside the block (its warnings are handled by the caller)."""
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
 class SelfCollision:
     """Approximate self-collision test: two links collide when any of their surface samples
     are closer than `spec.self_collision.min_distance_m`. Parent-child links (ignoring links
@@ -90,7 +104,8 @@ class SelfCollision:
         self.link_names = names
         pts = []
         for name in names:
-            p, _ = trimesh.sample.sample_surface_even(meshes[name], SELF_COLLISION_POINTS_PER_LINK * 2, seed=0)
+            with _quiet_trimesh():  # it logs "only got N/M samples!" for every small link; topped up below
+                p, _ = trimesh.sample.sample_surface_even(meshes[name], SELF_COLLISION_POINTS_PER_LINK * 2, seed=0)
             p = np.asarray(p)
             if len(p) < SELF_COLLISION_POINTS_PER_LINK:  # even sampling can return fewer
                 extra, _ = trimesh.sample.sample_surface(meshes[name], SELF_COLLISION_POINTS_PER_LINK - len(p), seed=0)
