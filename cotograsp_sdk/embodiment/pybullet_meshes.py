@@ -1,7 +1,7 @@
 """The physics URDF: the hand as PyBullet must be given it to collide like the SDK's hand.
 
 The SDK samples the handprint from each link's own collision mesh (trimesh); PyBullet's URDF
-importer differs in three ways, each measured on pybullet 3.2.7:
+importer differs in four ways, each measured on pybullet 3.2.7:
 
 - it reads only OBJ, STL and DAE meshes: a GLB or PLY mesh ("invalid mesh filename
   extension"), visual elements included, makes the whole URDF fail to load;
@@ -14,13 +14,13 @@ importer differs in three ways, each measured on pybullet 3.2.7:
   is truly concave, and PyBullet is given its convex parts.
 
 `coto embodiment add` therefore writes, next to the stored URDF (which stays byte for byte the
-user's, so its spec hash and any checkpoint trained on it hold), `NAME.pybullet.urdf`: massless
-links given a small inertial, visual elements dropped (the check runs without a display), every collision mesh named by its path
-relative to the URDF, meshes PyBullet cannot read converted to OBJ, and a collision mesh whose
-hull strays from its surface by more than HULL_STRAY_M replaced by its convex parts (VHACD, as
-for objects). The physics
-check loads it where it exists (Embodiment.physics_urdf_path). `validate` builds one without
-the decomposition (the slow part) in a scratch folder and loads it.
+user's, so its spec hash and any checkpoint trained on it hold), `NAME.pybullet.urdf`:
+massless links given a small inertial, visual elements dropped (the check runs without a
+display), every collision mesh named by its path relative to the URDF, meshes PyBullet cannot
+read converted to OBJ, and a collision mesh whose hull strays from its surface by more than
+HULL_STRAY_M replaced by its convex parts (VHACD, as for objects). The physics check loads it
+where it exists (Embodiment.physics_urdf_path). `validate` builds one without the
+decomposition (the slow part) in a scratch folder and loads it.
 """
 
 from __future__ import annotations

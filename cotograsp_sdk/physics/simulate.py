@@ -125,6 +125,9 @@ class HandSimulator:
         # Joints the spec does not optimise: frozen ones hold their value, <mimic> followers
         # track their leader (PyBullet ignores <mimic>); both by position control at full effort.
         self.derived_ids = {j: names[j] for j in [*hand.spec.frozen_joints, *hand.model.mimic]}
+        self.derived_limits = {j: (max(p.getJointInfo(self.body, i, physicsClientId=c)[10], MIN_JOINT_EFFORT_NM),
+                                   p.getJointInfo(self.body, i, physicsClientId=c)[11] or DEFAULT_MAX_JOINT_SPEED)
+                               for j, i in self.derived_ids.items()}  # (effort N m, speed rad/s)
         self.follower_columns = [(hand.spec.joints.index(m.leader), names[f], m.multiplier)
                                  for f, m in hand.model.mimic.items() if m.leader in hand.spec.joints]
         for a, b in [tuple(x) for x in hand.spec.self_collision.ignore_pairs] + self._adjacent_pairs():
@@ -159,11 +162,10 @@ class HandSimulator:
                                     positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN, maxVelocity=speed,
                                     physicsClientId=self.client)
         for name, target in self._derived(q).items():
-            i = self.derived_ids[name]
-            info = p.getJointInfo(self.body, i, physicsClientId=self.client)
-            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=float(target), force=max(info[10], MIN_JOINT_EFFORT_NM),
-                                    positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN,
-                                    maxVelocity=info[11] or DEFAULT_MAX_JOINT_SPEED, physicsClientId=self.client)
+            effort, speed = self.derived_limits[name]
+            p.setJointMotorControl2(self.body, self.derived_ids[name], p.POSITION_CONTROL, targetPosition=float(target),
+                                    force=effort, positionGain=POSITION_GAIN, velocityGain=VELOCITY_GAIN,
+                                    maxVelocity=speed, physicsClientId=self.client)
 
     def _derived(self, q: np.ndarray) -> dict[str, float]:
         """Frozen joints' and <mimic> followers' values at spec joints q."""

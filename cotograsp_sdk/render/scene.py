@@ -62,11 +62,6 @@ class Scene:
     notes: list[str] = field(default_factory=list)  # lines under the title
 
 
-def finger_direction(hand) -> np.ndarray:
-    """(3,) unit, palm frame: from the palm towards the fingers (Hand.measured_finger_direction)."""
-    return hand.measured_finger_direction()
-
-
 def hand_meshes(hand, q: np.ndarray, zones: set[int] = frozenset()) -> list[SceneMesh]:
     """The hand's per-link collision meshes posed at joints q ((D,) radians, spec order); the
     surface patches of `zones` in their zone colours, the rest neutral."""
@@ -148,7 +143,7 @@ def grasp_scene(hand, obj, record, geometry, which: str = "joints", title: str =
         radius = max(radius, float(np.linalg.norm(points.points - centre, axis=1).max()) + CONTACT_FRAME_MARGIN_M)
     in_contact = set(points.zone.tolist())
     return Scene(hand_meshes(hand, q, in_contact) + [obj_mesh], points, centre, radius, _unit(np.asarray(hand.spec.palm_direction, float)),
-                 finger_direction(hand), title=title, legend_zones=sorted(in_contact),
+                 hand.measured_finger_direction(), title=title, legend_zones=sorted(in_contact),
                  notes=_grasp_notes(record))
 
 
@@ -161,7 +156,7 @@ def hand_scene(hand, q: np.ndarray, zones: set[int] | None = None, title: str = 
     centre = (verts.max(0) + verts.min(0)) / 2
     radius = float(np.linalg.norm(verts - centre, axis=1).max()) * HAND_FRAME_MARGIN
     return Scene(meshes, None, centre, radius, _unit(np.asarray(hand.spec.palm_direction, float)),
-                 finger_direction(hand), title=title, legend_zones=sorted(zones))
+                 hand.measured_finger_direction(), title=title, legend_zones=sorted(zones))
 
 
 def _grasp_notes(record) -> list[str]:

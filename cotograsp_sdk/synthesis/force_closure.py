@@ -69,13 +69,7 @@ def ferrari_canny(wrenches: np.ndarray) -> float:
 
 
 def is_force_closure(wrenches: np.ndarray) -> bool:
-    if len(wrenches) < 7:
-        return False
-    try:
-        hull = ConvexHull(wrenches)
-    except (QhullError, ValueError):  # degenerate: the wrenches do not span 6-D
-        return False
-    return bool((hull.equations[:, -1] < -INTERIOR_MARGIN).all())
+    return ferrari_canny(wrenches) > 0
 
 
 def project_zone_barycentres(contacts: dict[int, np.ndarray], nearest) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:

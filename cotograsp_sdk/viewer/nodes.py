@@ -9,7 +9,7 @@ import torch
 from scipy.spatial.transform import Rotation
 
 from cotograsp_sdk.render.colours import HAND_RGBA, OBJECT_RGBA, ZONE_RGB
-from cotograsp_sdk.render.scene import finger_direction, zone_patches
+from cotograsp_sdk.render.scene import zone_patches
 
 #: Drawn point size (metres): contact and handprint points at grasp scale.
 POINT_SIZE_M = 0.003
@@ -91,7 +91,7 @@ def frame_camera(server, hand, focus: np.ndarray, radius_m: float) -> None:
     """Up = the fingers' direction; the first camera looks at the palm from the side it faces."""
     n = np.asarray(hand.spec.palm_direction, dtype=float)
     n /= np.linalg.norm(n)
-    up = finger_direction(hand)
+    up = hand.measured_finger_direction()
     server.scene.set_up_direction(tuple(up))
     side = np.cross(up, n)
     eye = focus + CAMERA_DISTANCE * radius_m * (0.8 * n + 0.45 * side + 0.35 * up)
