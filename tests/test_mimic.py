@@ -107,3 +107,45 @@ def test_pybullet_drives_the_followers(coupled):
             assert state[leader] == pytest.approx(q_curl[coupled.spec.joints.index(leader)], abs=0.02)
     finally:
         sim.close()
+
+
+def _edit_urdf(yaml_path, old: str, new: str) -> None:
+    urdf = yaml_path.with_name("allegro_hand_right.urdf")
+    text = urdf.read_text()
+    assert old in text
+    urdf.write_text(text.replace(old, new, 1))
+
+
+@pytest.mark.parametrize("case, message", [
+    ("cycle", "<mimic> joints follow each other in a cycle: ['joint_2.0', 'joint_3.0']"),
+    ("fixed_leader", "<mimic> of joint 'joint_3.0' names 'joint_3.0_tip', which is not a movable URDF joint"),
+    ("frozen_follower", "joint 'joint_3.0' follows 'joint_2.0' through <mimic>: freeze the leader"),
+])
+def test_bad_couplings_are_refused_with_the_joints_named(tmp_path, case, message):
+    yaml_path = _coupled_allegro(tmp_path)
+    if case == "cycle":  # joint_2.0 follows joint_3.0, which follows joint_2.0
+        _edit_urdf(yaml_path, '<joint name="joint_2.0" type="revolute">',
+                   '<joint name="joint_2.0" type="revolute">\n    <mimic joint="joint_3.0" multiplier="1.0" offset="0"/>')
+        spec = yaml_path.read_text().replace(" joint_2.0,", "")
+        yaml_path.write_text(re.sub(r"\n\s+joint_2\.0: [^\n]*", "", spec))
+    elif case == "fixed_leader":
+        _edit_urdf(yaml_path, '<mimic joint="joint_2.0"', '<mimic joint="joint_3.0_tip"')
+    else:
+        yaml_path.write_text(yaml_path.read_text().replace("poses:", "frozen_joints: {joint_3.0: 0.1}\nposes:", 1))
+    with pytest.raises(SpecError) as err:
+        load_hand(str(yaml_path))
+    assert message in str(err.value)
+
+
+def test_validate_warns_about_joints_without_effort(capsys, tmp_path):
+    from helpers import run_cli
+
+    yaml_path = _coupled_allegro(tmp_path)
+    text = yaml_path.with_name("allegro_hand_right.urdf").read_text()
+    start = text.index('<joint name="joint_1.0" type="revolute">')
+    limit = text.index('effort="15"', start)
+    yaml_path.with_name("allegro_hand_right.urdf").write_text(text[:limit] + 'effort="0"' + text[limit + len('effort="15"'):])
+    code, out, err = run_cli(capsys, "embodiment", "validate", str(yaml_path))
+    assert code == 0, err
+    assert "warning: the URDF declares no effort for 1 joints (joint_1.0); the physics check drives them with 0.1 N m" in out
+    assert "3 joints follow others through <mimic>: joint_3.0 <- joint_2.0" in out
