@@ -8,8 +8,10 @@ Per global batch of the preset, median of `--steps` timed steps after a warm-up:
 - forward, backward + optimiser step: what remains per step;
 - store batch: gathering a batch from the in-memory store.
 Then samples/s for generating every step (no store) and with the store, in float32 and
-in bfloat16 autocast, and the samples/s `coto train` logs with 1 and 2 processes (DDP).
-Run it on an otherwise idle machine: every number is wall time.
+in bfloat16 autocast, and the samples/s `coto train` logs with 1 and 2 processes (DDP),
+each run `--repeats` times (this machine is a shared VM: the same step measured 0.16-0.26 s
+within minutes, so one run says little). Run it on an otherwise idle machine: every number
+is wall time.
 """
 
 from __future__ import annotations
@@ -99,15 +101,19 @@ def stages(hand_name: str, preset_name: str, steps: int, threads: int) -> dict:
     return out
 
 
-def coto_train(hand: str, preset_name: str, nproc: int, steps: int) -> dict:
-    """samples/s as `coto train` logs it (training time, evaluation excluded)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "cotograsp_cli.main", "train", "--hand", hand, "--preset", preset_name, "--steps", str(steps),
-               "--eval-every", str(steps), "--nproc", str(nproc), "--out", tmp, "--json"]
-        t = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True, text=True)
-        row = json.loads((Path(tmp) / "train_log.jsonl").read_text().splitlines()[-1])
-        return {"nproc": nproc, "steps": steps, "samples_per_s": row["samples_per_s"], "wall_s": round(time.perf_counter() - t, 1)}
+def coto_train(hand: str, preset_name: str, nproc: int, steps: int, repeats: int) -> dict:
+    """samples/s as `coto train` logs it (training time, evaluation excluded), per run."""
+    rates, walls = [], []
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            cmd = [sys.executable, "-m", "cotograsp_cli.main", "train", "--hand", hand, "--preset", preset_name,
+                   "--steps", str(steps), "--eval-every", str(steps), "--nproc", str(nproc), "--out", tmp, "--json"]
+            t = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True, text=True)
+            rates.append(json.loads((Path(tmp) / "train_log.jsonl").read_text().splitlines()[-1])["samples_per_s"])
+            walls.append(round(time.perf_counter() - t, 1))
+    return {"nproc": nproc, "steps": steps, "samples_per_s": statistics.median(rates), "samples_per_s_runs": rates,
+            "wall_s_runs": walls}
 
 
 def main() -> None:
@@ -116,6 +122,7 @@ def main() -> None:
     ap.add_argument("--preset", default="cpu")
     ap.add_argument("--steps", type=int, default=10, help="timed steps per stage")
     ap.add_argument("--train-steps", type=int, default=300, help="steps of each `coto train` run")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each `coto train` configuration")
     ap.add_argument("--out", default="benchmarks/results/train_speed.json")
     args = ap.parse_args()
     from cotograsp_sdk.io import atomic_write_json
@@ -125,7 +132,8 @@ def main() -> None:
               "machine": {"cpu_count": cores, "platform": platform.platform(), "torch": torch.__version__},
               "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip(),
               "stages": [stages(args.hand, args.preset, args.steps, t) for t in sorted({1, cores})],
-              "coto_train": [coto_train(args.hand, args.preset, n, args.train_steps) for n in sorted({1, min(2, cores)})]}
+              "coto_train": [coto_train(args.hand, args.preset, n, args.train_steps, args.repeats)
+                             for n in sorted({1, min(2, cores)})]}
     print(json.dumps(result, indent=1))
     atomic_write_json(ROOT / args.out if not Path(args.out).is_absolute() else Path(args.out), result)
 

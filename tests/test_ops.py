@@ -4,6 +4,8 @@ import numpy as np
 import torch
 
 from cotograsp_sdk.ops.hilbert import hilbert_index, hilbert_order
+from cotograsp_sdk.ops.neighbour_reduce import (neighbour_max, neighbour_max_naive, weighted_neighbour_sum,
+                                                weighted_neighbour_sum_naive)
 from cotograsp_sdk.ops.sampling import farthest_point_sampling, farthest_point_sampling_naive, voxel_downsample
 
 
@@ -32,3 +34,32 @@ def test_voxel_downsample_keeps_one_point_per_voxel():
     out = voxel_downsample(pts, 0.001)
     assert len(out) == 3
     assert torch.equal(out[0], pts[0])
+
+
+def _values_and_grad(fn, x, *args):
+    x = x.clone().requires_grad_()
+    out = fn(x, *args)
+    (out * torch.linspace(-1, 1, out.numel()).view_as(out)).sum().backward()
+    return out.detach(), x.grad
+
+
+def test_neighbour_max_matches_naive_oracle_in_values_and_gradient():
+    torch.manual_seed(0)
+    x = torch.randn(3, 40, 7)
+    graph = torch.randint(0, 40, (3, 40, 5))
+    fast, g_fast = _values_and_grad(neighbour_max, x, graph)
+    naive, g_naive = _values_and_grad(neighbour_max_naive, x, graph)
+    assert torch.equal(fast, naive)
+    torch.testing.assert_close(g_fast, g_naive)
+
+
+def test_weighted_neighbour_sum_matches_naive_oracle_in_values_and_gradient():
+    torch.manual_seed(1)
+    feats = torch.randn(2, 30, 6)
+    index = torch.randint(0, 30, (2, 50, 4))
+    weights = torch.rand(2, 50, 4)
+    fast, g_fast = _values_and_grad(weighted_neighbour_sum, feats, index, weights)
+    naive, g_naive = _values_and_grad(weighted_neighbour_sum_naive, feats, index, weights)
+    torch.testing.assert_close(fast, naive)
+    torch.testing.assert_close(g_fast, g_naive)
+    assert g_fast[0, index[0].flatten()].abs().sum() > 0 and g_fast[0].abs().sum() == g_fast[0, index[0].unique()].abs().sum()

@@ -10,8 +10,8 @@
 
 Departure from the paper (docs/method-departures in method.md terms): the paper attends over
 all N_W points; attention over N_W / P patches is what makes training on a 2-core CPU
-reach 100+ samples/s (benchmarks/results/train_speed.json), and the per-point decoder keeps
-the per-point resolution of the output.
+reach about 90 samples/s (benchmarks/results/train_speed.json; architecture 1: 12), and the
+per-point decoder keeps the per-point resolution of the output.
 """
 
 from __future__ import annotations

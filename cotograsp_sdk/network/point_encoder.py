@@ -4,15 +4,16 @@ The kNN graph (K on xyz) is built once and reused by every EdgeConv layer. Each 
 is one linear map of the edge feature [x_i, x_j - x_i] followed by LeakyReLU and a
 max over neighbours. Since LeakyReLU is increasing, max_j act(W1 x_i + W2 (x_j - x_i))
 = act((W1 - W2) x_i + max_j W2 x_j) exactly, so a layer costs per-point matmuls and a
-gathered max instead of an (N, K, C) tensor of edge features. The gather is a row index
-into the flattened batch and the max is `max(dim).values`: its backward sends each
-gradient to the one arg-max row, 1.7x faster on CPU than gather + amax (which splits ties).
+max over gathered rows (ops/neighbour_reduce.py: its backward is a (B, N, C) scatter, not
+a (B, N, K, C) one) instead of an (N, K, C) tensor of edge features.
 """
 
 from __future__ import annotations
 
 import torch
 from torch import Tensor, nn
+
+from cotograsp_sdk.ops.neighbour_reduce import neighbour_max
 
 
 def knn_graph(xyz: Tensor, k: int) -> Tensor:
@@ -30,10 +31,7 @@ class EdgeConv(nn.Module):
 
     def forward(self, x: Tensor, graph: Tensor) -> Tensor:
         """x: (B, N, C_in); graph: (B, N, K) -> (B, N, C_out)."""
-        b = self.neighbour_part(x)  # (B, N, C_out)
-        B, N, K = graph.shape
-        rows = (graph + torch.arange(B, device=graph.device)[:, None, None] * N).reshape(-1)
-        m = b.reshape(B * N, -1)[rows].view(B, N, K, -1).max(dim=2).values
+        m = neighbour_max(self.neighbour_part(x), graph)  # (B, N, C_out)
         return self.norm(nn.functional.leaky_relu(self.self_part(x) + m, 0.2))
 
 

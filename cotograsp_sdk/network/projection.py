@@ -10,6 +10,7 @@ import torch
 from torch import Tensor, nn
 
 from cotograsp_sdk.ops.aligned_knn import aligned_knn
+from cotograsp_sdk.ops.neighbour_reduce import weighted_neighbour_sum
 
 
 class WorkspaceProjection(nn.Module):
@@ -28,7 +29,5 @@ class WorkspaceProjection(nn.Module):
         workspace: (W, 3) palm frame; neighbours: `neighbours(points, workspace)` when
         precomputed (training store) -> (B, W, F)."""
         D, idx = neighbours if neighbours is not None else self.neighbours(points, workspace)
-        weights = torch.exp(-D / self.length_m)  # (B, W, k)
-        B, W, k = idx.shape
-        f = torch.gather(feats, 1, idx.reshape(B, W * k, 1).expand(B, W * k, feats.shape[-1])).view(B, W, k, -1)
-        return (f * weights.unsqueeze(-1)).sum(2) / self.k
+        weights = torch.exp(-D / self.length_m) / self.k  # (B, W, k)
+        return weighted_neighbour_sum(feats, idx, weights)
