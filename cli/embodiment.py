@@ -1,7 +1,8 @@
-"""`coto embodiment ...`: list, show, render, validate, add, remove hands."""
+"""`coto embodiment ...`: list, show, render, new, validate, add, remove hands."""
 
 from __future__ import annotations
 
+import re
 import sys
 
 from cotograsp_sdk.embodiment.loading import load_embodiment
@@ -39,6 +40,14 @@ def register(sub) -> None:
                    help="shaded meshes with zone patches, or the handprint's points and the workspace (default: shaded)")
     q.add_argument("--no-workspace", action="store_true", help="points style: skip the workspace panel (no build needed)")
     q.set_defaults(func=cmd_render)
+
+    q = s.add_parser("new", help="propose an embodiment YAML from a URDF (palm, fingers, zones, poses) to check and edit")
+    q.add_argument("urdf", help="the hand's URDF")
+    q.add_argument("--name", help="hand name (default: from the URDF's file name)")
+    q.add_argument("--out", help="YAML to write, in the URDF's folder or above it (default: URDF_FOLDER/embodiment.yaml)")
+    q.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    q.add_argument("--no-render", action="store_true", help="skip the picture of the proposed zones (OUT.zones.png)")
+    q.set_defaults(func=cmd_new)
 
     q = s.add_parser("validate", help="check an embodiment YAML (schema, URDF, zones, palm direction)")
     q.add_argument("file")
@@ -172,6 +181,58 @@ def cmd_render(args) -> int:
     save_hand_picture(args.out, hand, args.pose, title=f"{args.name}: {what} at the {args.pose} pose", style=args.style,
                       workspace=not args.no_workspace)
     print(f"wrote {args.out}")
+    return 0
+
+
+def _hand_name(urdf: Path) -> str:
+    name = re.sub(r"[^a-z0-9_-]+", "_", urdf.stem.lower()).strip("_-")
+    name = name if name[:1].isalpha() else f"hand_{name}"
+    return name[:40]
+
+
+def cmd_new(args) -> int:
+    from pathlib import Path
+
+    from cotograsp_sdk.embodiment.scaffold import propose, to_yaml
+    from cotograsp_sdk.io import atomic_write_text
+    from cotograsp_sdk.render.pictures import save_hand_picture
+
+    urdf = Path(args.urdf)
+    if not urdf.is_file():
+        raise CotoError(f"URDF not found: {urdf}")
+    out = Path(args.out) if args.out else urdf.parent / "embodiment.yaml"
+    if out.exists() and not args.force:
+        raise CotoError(f"{out} exists; pass --force to overwrite it, or --out another file")
+    p = propose(urdf, args.name or _hand_name(urdf), out.parent)
+    atomic_write_text(out, to_yaml(p, urdf.name))
+    # Links that overlap at a proposed pose: most are neighbours through a short link (a
+    # knuckle); listed for the user to confirm rather than failing validation.
+    hand = Hand(load_embodiment(out))
+    pairs = sorted({tuple(sorted(pair)) for pose in ("open", "straight", "canonical")
+                    for pair in hand.collision.describe(hand.model.pose(pose))})
+    if pairs:
+        p.ignore_pairs = pairs
+        atomic_write_text(out, to_yaml(p, urdf.name))
+    fingers = ", ".join(f"{f.name} ({len(f.phalanges)} phalanges)" for f in p.fingers)
+    print(f"wrote {out}: hand {p.name!r}, palm {p.palm_link!r}, {len(p.joints)} joints, fingers {fingers}")
+    print(f"  palm_direction {[round(float(c), 3) for c in p.palm_direction]}, "
+          f"finger_direction {[round(float(c), 3) for c in p.finger_direction]} (palm frame)")
+    for note in p.notes:
+        print(f"  note: {note}")
+    if pairs:
+        print(f"  {len(pairs)} link pairs overlap at a proposed pose and are listed in self_collision.ignore_pairs: check them")
+    try:
+        _, summary = validate(load_embodiment(out))
+    except CotoError as err:
+        print(f"  the proposal does not validate yet; edit {out}:\n  {err}", file=sys.stderr)
+        return 1
+    zones = ", ".join(f"{z}:{n}" for z, n in summary["zones"].items())
+    print(f"  validates: {len(summary['zones'])} zones (handprint points per zone {zones})")
+    if not args.no_render:
+        picture = out.with_suffix(".zones.png")
+        save_hand_picture(picture, hand, "straight", title=f"{p.name}: proposed zones at the straight pose", style="shaded",
+                          workspace=False)
+        print(f"  wrote {picture}: check which zone is where (docs/zones.md), then `coto embodiment add {out}`")
     return 0
 
 

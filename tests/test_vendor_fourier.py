@@ -50,3 +50,24 @@ def test_a_mimic_hand_onboards_and_grasps_without_a_network(capsys, tmp_path, mo
     code, out, err = run_cli(capsys, "simulate", str(grasps), "--protocol", "strict", "--workers", "1")
     assert code == 0, err
     assert "grasps held under the strict protocol" in out
+
+
+def test_new_proposes_the_frames_the_hand_written_yaml_declares(capsys, tmp_path, monkeypatch, fourier):
+    """`coto embodiment new` on the vendor URDF agrees with the YAML written by hand for it:
+    palm face +y, fingers -z, the thumb the branch of its yaw joint, the <mimic> followers left
+    out of `joints`; and the proposal validates."""
+    import numpy as np
+    import yaml
+
+    monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
+    out_yaml = fourier.parent / "proposed.yaml"
+    code, out, err = run_cli(capsys, "embodiment", "new", str(fourier.parent / "base_urdf" / "fourier_right_hand_6dof.urdf"),
+                             "--out", str(out_yaml), "--no-render", "--force")
+    assert code == 0, err
+    spec, written = yaml.safe_load(out_yaml.read_text()), yaml.safe_load(fourier.read_text())
+    assert spec["palm_link"] == written["palm_link"] and sorted(spec["joints"]) == sorted(written["joints"])
+    assert np.dot(spec["palm_direction"], written["palm_direction"]) > 0.99
+    assert np.dot(spec["pose_sampling"]["finger_direction"], [0, 0, -1]) > 0.99
+    thumb = {link for z in spec["zones"] if z["id"] in (20, 21, 22) for link in z["links"]}
+    assert thumb and all(link.startswith("R_thumb") for link in thumb)
+    assert "validates: 22 zones" in out
