@@ -139,7 +139,7 @@ def _checkpoint_info(ckpt) -> dict:
         if not (isinstance(validation, dict) and all(isinstance(validation.get(k), (int, float)) for k in keys)):
             validation = None
         workspace = meta.get("workspace") if isinstance(meta.get("workspace"), dict) else {}
-        info.update({"steps": meta.get("steps"), "commit": meta.get("commit"), "spec_hash": meta.get("spec_hash"),
+        info.update({"hand": meta.get("hand"), "steps": meta.get("steps"), "commit": meta.get("commit"), "spec_hash": meta.get("spec_hash"),
                      "workspace_points": workspace.get("num_points"), "validation": validation})
     return info
 
@@ -313,6 +313,12 @@ def network_statement(hand: Hand) -> str:
     fallback = (f"`coto grasp --hand {name} --no-network` works now (template zones projected onto the object); "
                 f"`coto train --hand {name}` trains its own network")
     if not info["present"]:
+        from cotograsp_sdk.network.inference import shared_checkpoint
+
+        shared = shared_checkpoint(hand)
+        if shared is not None:
+            return (f"{shared} (trained for hand {_checkpoint_info(shared).get('hand')!r}: the network cannot tell the "
+                    "two apart, same zone centres and joint limits)")
         return f"none yet: {fallback}"
     if "problem" in info:
         return f"its checkpoint is unusable ({info['problem']}): {fallback}"

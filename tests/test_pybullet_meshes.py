@@ -92,3 +92,22 @@ def test_a_concave_link_mesh_is_decomposed_for_pybullet(capsys, tmp_path, monkey
     assert set(decomposed) == {"link_3.0_tip"} and decomposed["link_3.0_tip"] >= 2
     physics_urdf = (tmp_path / "home" / "hands" / "glb-allegro" / "allegro_hand_right.pybullet.urdf").read_text()
     assert physics_urdf.count("pybullet_parts/link_3.0_tip_0_part") == decomposed["link_3.0_tip"]
+
+
+def test_hull_stray_is_kept_by_mesh_content(tmp_path, monkeypatch):
+    """The hull test's answer is cached on disk by the mesh's content: a second process asks
+    the file, and a different mesh gets its own answer."""
+    import trimesh
+
+    from cotograsp_sdk.kinematics.collision_geometry import hull_stray_m
+
+    monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
+    box = trimesh.creation.box(extents=[0.04, 0.02, 0.01])
+    first = hull_stray_m(box)
+    cached = list((tmp_path / "home" / "cache" / "hull_stray").iterdir())
+    assert len(cached) == 1 and float(cached[0].read_text()) == first and first < 1e-4  # a box is its own hull
+    cached[0].write_text("0.123")  # what a later process reads
+    assert hull_stray_m(box.copy()) == 0.123
+    ring = trimesh.creation.annulus(r_min=0.02, r_max=0.025, height=0.01)
+    assert hull_stray_m(ring) > 0.01  # its hole: the hull strays far from the surface
+    assert len(list((tmp_path / "home" / "cache" / "hull_stray").iterdir())) == 2

@@ -6,6 +6,7 @@ meshes are built (primitives) or loaded (mesh files) here with trimesh.
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -93,10 +94,29 @@ HULL_TEST_SAMPLES = 2000
 
 
 def hull_stray_m(mesh: trimesh.Trimesh) -> float:
-    """90th percentile distance (metres) from points on the mesh's convex hull to the mesh."""
+    """90th percentile distance (metres) from points on the mesh's convex hull to the mesh.
+
+    Kept on disk by the mesh's content (cache/hull_stray/<sha256>), since every process
+    that loads the hand asks again: 0.1-0.2 s per mesh, 1.6 s for the Fourier hand's 12."""
+    from cotograsp_sdk.io import atomic_write_text
+    from cotograsp_sdk.paths import cache_dir
+
+    h = hashlib.sha256(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    h.update(f"{HULL_TEST_SAMPLES}".encode())
+    path = cache_dir() / "hull_stray" / h.hexdigest()[:32]
+    try:
+        return float(path.read_text())
+    except (OSError, ValueError):
+        pass
     pts, _ = trimesh.sample.sample_surface(mesh.convex_hull, HULL_TEST_SAMPLES, seed=0)
     _, dist, _ = trimesh.proximity.closest_point(mesh, pts)
-    return float(np.percentile(dist, 90))
+    stray = float(np.percentile(dist, 90))
+    try:
+        atomic_write_text(path, repr(stray))
+    except CotoError:  # a read-only home still works, only slower
+        pass
+    return stray
 
 
 def _origin(collision) -> np.ndarray:

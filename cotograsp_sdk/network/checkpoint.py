@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Callable
 
 import torch
 from safetensors import SafetensorError
@@ -76,12 +77,16 @@ def read_meta(weights: Path) -> dict:
     return meta
 
 
-def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int | None = None) -> tuple[ContactTopologyNet, dict]:
-    """The network of `weights`, after checking it belongs to this hand and spec."""
+def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int | None = None,
+               same_surface: Callable[[dict | None], bool] | None = None) -> tuple[ContactTopologyNet, dict]:
+    """The network of `weights`, after checking it belongs to this hand and spec, or (when
+    `same_surface` says so of the record's "surface" fingerprint) to a hand the network cannot
+    tell from this one (handprint/fingerprint.py)."""
     if not weights.is_file():
         raise CotoError(f"checkpoint {weights} not found; train one with `coto train --hand {hand_name}`")
     meta = read_meta(weights)
-    if meta.get("hand") != hand_name or meta.get("spec_hash") != spec_hash:
+    own = meta.get("hand") == hand_name and meta.get("spec_hash") == spec_hash
+    if not own and not (same_surface is not None and same_surface(meta.get("surface"))):
         raise CheckpointMismatchError(
             f"checkpoint {weights} was trained for hand {meta.get('hand')!r} (spec {meta.get('spec_hash')}), "
             f"not {hand_name!r} (spec {spec_hash}); retrain with `coto train --hand {hand_name}`")

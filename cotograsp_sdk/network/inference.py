@@ -17,7 +17,8 @@ from torch import Tensor
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
-from cotograsp_sdk.network.checkpoint import load_model, load_workspace
+from cotograsp_sdk.handprint.fingerprint import fingerprint, same_surface
+from cotograsp_sdk.network.checkpoint import load_model, load_workspace, read_meta
 from cotograsp_sdk.network.data import topology_index
 from cotograsp_sdk.zones import NUM_CLASSES
 
@@ -35,13 +36,36 @@ class Prediction:
         return {int(z): self.workspace[lab == z] for z in torch.unique(lab) if int(z) != 0}
 
 
+def shared_checkpoint(hand: Hand) -> Path | None:
+    """The checkpoint of another installed hand that the network cannot tell from `hand`
+    (same zone centres and joint limits: handprint/fingerprint.py), or None. For a hand
+    without its own checkpoint: a renamed copy of a shipped hand uses the shipped network."""
+    from cotograsp_sdk.plugins.registry import get_registry
+
+    reg, mine = get_registry(), None
+    for name in reg.names():
+        other = reg.get(name)
+        path = other.checkpoint_path
+        if name == hand.name or path is None or not path.is_file():
+            continue
+        try:
+            theirs = read_meta(path).get("surface")
+        except CotoError:
+            continue
+        mine = mine or fingerprint(hand)
+        if same_surface(mine, theirs):
+            return path
+    return None
+
+
 class ContactPredictor:
     def __init__(self, hand: Hand, weights: str | Path | None = None):
-        path = Path(weights) if weights else hand.embodiment.checkpoint_path
+        path = Path(weights) if weights else hand.embodiment.checkpoint_path or shared_checkpoint(hand)
         if path is None:
-            raise CotoError(f"hand {hand.name!r} declares no checkpoint; train one with `coto train --hand {hand.name}`"
-                            " and set `checkpoint:` in its YAML, or pass weights=")
-        self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES)
+            raise CotoError(f"hand {hand.name!r} declares no checkpoint and shares no installed hand's surface; train one "
+                            f"with `coto train --hand {hand.name}` and set `checkpoint:` in its YAML, or pass weights=")
+        self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES,
+                                           same_surface=lambda theirs: same_surface(fingerprint(hand), theirs))
         self.cfg = self.model.cfg
         w = self.meta["workspace"]
         shipped = load_workspace(path)
