@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import sys
+from pathlib import Path
 
 from cotograsp_sdk.embodiment.loading import load_embodiment
 from cotograsp_sdk.embodiment.pybullet_meshes import write_physics_urdf
@@ -139,8 +140,8 @@ def _checkpoint_info(ckpt) -> dict:
         if not (isinstance(validation, dict) and all(isinstance(validation.get(k), (int, float)) for k in keys)):
             validation = None
         workspace = meta.get("workspace") if isinstance(meta.get("workspace"), dict) else {}
-        info.update({"hand": meta.get("hand"), "steps": meta.get("steps"), "commit": meta.get("commit"), "spec_hash": meta.get("spec_hash"),
-                     "workspace_points": workspace.get("num_points"), "validation": validation})
+        info.update({"hand": meta.get("hand"), "steps": meta.get("steps"), "commit": meta.get("commit"),
+                     "spec_hash": meta.get("spec_hash"), "workspace_points": workspace.get("num_points"), "validation": validation})
     return info
 
 
@@ -191,8 +192,6 @@ def _hand_name(urdf: Path) -> str:
 
 
 def cmd_new(args) -> int:
-    from pathlib import Path
-
     from cotograsp_sdk.embodiment.scaffold import propose, to_yaml
     from cotograsp_sdk.io import atomic_write_text
     from cotograsp_sdk.render.pictures import save_hand_picture

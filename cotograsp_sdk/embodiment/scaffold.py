@@ -228,12 +228,9 @@ def propose(urdf_path: Path, name: str, yaml_folder: Path) -> Proposal:
     fingers.sort(key=lambda f: -(f.base @ radial))
     names = ["index", "middle", "ring", "little"][:len(fingers)]
     notes = []
-    if len(fingers) == 4:
-        pass
-    elif len(fingers) == 3:
-        notes.append("3 fingers besides the thumb: taken as index, middle, ring (no little finger, as on Allegro)")
-    else:
-        notes.append(f"{len(fingers)} finger(s) besides the thumb: taken as {', '.join(names)}")
+    if len(fingers) < 4:
+        notes.append(f"{len(fingers)} finger(s) besides the thumb: taken as {', '.join(names)}"
+                     + (" (no little finger, as on Allegro)" if len(fingers) == 3 else ""))
     for f, n in zip(fingers, names):
         f.name = n
     thumb.name = "thumb"

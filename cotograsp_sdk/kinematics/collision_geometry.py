@@ -14,6 +14,8 @@ import trimesh
 import yourdfpy
 
 from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.io import atomic_write_text
+from cotograsp_sdk.paths import cache_dir
 
 #: Icosphere subdivisions for sphere primitives (2,562 vertices: facet error < 0.1 mm at r = 12 mm).
 SPHERE_SUBDIVISIONS = 4
@@ -98,9 +100,6 @@ def hull_stray_m(mesh: trimesh.Trimesh) -> float:
 
     Kept on disk by the mesh's content (cache/hull_stray/<sha256>), since every process
     that loads the hand asks again: 0.1-0.2 s per mesh, 1.6 s for the Fourier hand's 12."""
-    from cotograsp_sdk.io import atomic_write_text
-    from cotograsp_sdk.paths import cache_dir
-
     h = hashlib.sha256(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
     h.update(f"{HULL_TEST_SAMPLES}".encode())
