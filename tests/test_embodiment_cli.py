@@ -58,9 +58,11 @@ def test_add_then_use_by_name_then_remove(capsys, home, tmp_path):
     code, out, err = run_cli(capsys, "embodiment", "add", str(yaml_path))
     assert code == 0, err
     assert (local_hands_dir() / "myhand" / "embodiment.yaml").is_file()
-    # add builds the workspace, and says which network the hand will use (none: no checkpoint copied)
+    # add builds the workspace, and says which network the hand will use: no checkpoint was
+    # copied, and a renamed copy of the shipped Allegro shares its network (handprint/fingerprint.py;
+    # the no-checkpoint statement: test_fingerprint.py)
     assert re.search(r"workspace: 8192 points \(.*myhand-[0-9a-f]{16}\.npz\)", out), out
-    assert "network: none yet: `coto grasp --hand myhand --no-network` works now" in out
+    assert re.search(r"network: \S*cotograsp_allegro/checkpoint/model.safetensors \(trained for hand 'allegro'", out), out
     code, out, err = run_cli(capsys, "grasp", "--hand", "myhand", "--topology", "M3", "--no-network", "--num", "1",
                              "--out", str(tmp_path / "g.json"))
     assert code == 0, err
