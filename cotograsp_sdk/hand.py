@@ -21,6 +21,7 @@ import torch
 import trimesh
 
 from cotograsp_sdk.embodiment.loading import Embodiment, load_embodiment
+from cotograsp_sdk.handprint.fingerprint import fingerprint
 from cotograsp_sdk.handprint.handprint import DEFAULT_NUM_POINTS, Handprint, build_handprint
 from cotograsp_sdk.handprint.workspace import Workspace, WorkspaceParams, load_or_build_workspace
 from cotograsp_sdk.kinematics.hand_model import HandModel
@@ -54,6 +55,11 @@ class Hand:
     @cached_property
     def handprint(self) -> Handprint:
         return build_handprint(self.model, self.num_handprint_points)
+
+    @cached_property
+    def fingerprint(self) -> dict:
+        """The hand as the network sees it, without names (handprint/fingerprint.py)."""
+        return fingerprint(self)
 
     @cached_property
     def collision(self) -> SelfCollision:

@@ -106,6 +106,18 @@ class _Tree:
         own = 1 if joint.type in MOVABLE else 0
         return own + sum(self.movable_below(j) for j in self.children[joint.child])
 
+    def with_followers(self, q: dict[str, float]) -> dict[str, float]:
+        """q with every <mimic> follower set from its leader (followers of followers too)."""
+        q = dict(q)
+        for _ in range(len(self.joints)):  # one pass per link of the longest follower chain
+            before = dict(q)
+            for name, j in self.joints.items():
+                if j.mimic is not None and j.mimic.joint in q:
+                    q[name] = q[j.mimic.joint] * (j.mimic.multiplier or 1.0) + (j.mimic.offset or 0.0)
+            if q == before:
+                break
+        return q
+
     def fk(self, start: str, q: dict[str, float]) -> dict[str, np.ndarray]:
         """link -> 4x4 transform into `start`'s frame, for `start`'s subtree."""
         out, stack = {start: np.eye(4)}, [start]
@@ -178,10 +190,7 @@ def propose(urdf_path: Path, name: str, yaml_folder: Path) -> Proposal:
         raise CotoError(f"{urdf_path}: {len(fingers)} branches leave {palm!r}; the taxonomy has 5 fingers")
 
     actuated = [jn for f in fingers for jn in f.joints if tree.joints[jn].mimic is None]
-    straight = {jn: _straight(tree.joints[jn]) for f in fingers for jn in f.joints}
-    for jn, j in tree.joints.items():  # followers at their leader's value
-        if j.mimic is not None and j.mimic.joint in straight:
-            straight[jn] = straight[j.mimic.joint] * (j.mimic.multiplier or 1.0) + (j.mimic.offset or 0.0)
+    straight = tree.with_followers({jn: _straight(tree.joints[jn]) for jn in actuated})
     T = tree.fk(palm, straight)
 
     def points(links: list[str]) -> np.ndarray:
@@ -213,10 +222,7 @@ def propose(urdf_path: Path, name: str, yaml_folder: Path) -> Proposal:
             s = _flexion_sign(j)
             if not s or j.mimic is not None:
                 continue
-            moved = dict(straight, **{jn: straight[jn] + s * 0.3})
-            for fn, fj in tree.joints.items():
-                if fj.mimic is not None and fj.mimic.joint == jn:
-                    moved[fn] = moved[jn] * (fj.mimic.multiplier or 1.0) + (fj.mimic.offset or 0.0)
+            moved = tree.with_followers(dict(straight, **{jn: straight[jn] + s * 0.3}))
             tip_link = f.phalanges[-1][0]
             p = tree.fk(palm, moved)[tip_link] @ np.linalg.inv(T[tip_link]) @ np.append(f.tip, 1.0)
             push += p[:3] - f.tip

@@ -11,7 +11,6 @@ rounding differs between machines, and a hash of rounded floats flips on a bound
 from __future__ import annotations
 
 import numpy as np
-import torch
 
 #: Zone centres of two hands that share a network may differ by this much (metres): well
 #: under the workspace spacing (~5 mm at 1,024 points) and the label gate (15 mm).
@@ -31,7 +30,7 @@ def fingerprint(hand) -> dict:
     """{"limits": [[lo, hi] per spec joint], "zones": {id: count}, "<pose>": {id: [x, y, z]}},
     palm frame, metres; plain JSON (stored in a checkpoint's record)."""
     hp = hand.handprint
-    out: dict = {"limits": torch.stack([hand.model.lower, hand.model.upper], -1).tolist(),
+    out: dict = {"limits": [list(pair) for pair in zip(hand.model.lower.tolist(), hand.model.upper.tolist())],
                  "zones": {str(z): int((hp.zone == z).sum()) for z in hp.zone_ids()}}
     for pose in FINGERPRINT_POSES:
         pts = hand.handprint_at(hand.model.pose(pose))[0]
@@ -52,8 +51,8 @@ def same_surface(a: dict | None, b: dict | None) -> bool:
     for pose in FINGERPRINT_POSES:
         if pose not in a or pose not in b:
             return False
-        ca = torch.tensor([a[pose][z] for z in a["zones"]])
-        cb = torch.tensor([b[pose][z] for z in a["zones"]])
-        if (ca - cb).norm(dim=-1).max() > SAME_ZONE_CENTRE_M:
+        ca = np.asarray([a[pose][z] for z in a["zones"]], dtype=float)
+        cb = np.asarray([b[pose][z] for z in a["zones"]], dtype=float)
+        if np.linalg.norm(ca - cb, axis=-1).max() > SAME_ZONE_CENTRE_M:
             return False
     return True

@@ -17,7 +17,7 @@ from torch import Tensor
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
-from cotograsp_sdk.handprint.fingerprint import fingerprint, same_surface
+from cotograsp_sdk.handprint.fingerprint import same_surface
 from cotograsp_sdk.network.checkpoint import load_model, load_workspace, read_meta
 from cotograsp_sdk.network.data import topology_index
 from cotograsp_sdk.zones import NUM_CLASSES
@@ -42,7 +42,7 @@ def shared_checkpoint(hand: Hand) -> Path | None:
     without its own checkpoint: a renamed copy of a shipped hand uses the shipped network."""
     from cotograsp_sdk.plugins.registry import get_registry
 
-    reg, mine = get_registry(), None
+    reg = get_registry()
     for name in reg.names():
         other = reg.get(name)
         path = other.checkpoint_path
@@ -52,8 +52,7 @@ def shared_checkpoint(hand: Hand) -> Path | None:
             theirs = read_meta(path).get("surface")
         except CotoError:
             continue
-        mine = mine or fingerprint(hand)
-        if same_surface(mine, theirs):
+        if same_surface(hand.fingerprint, theirs):
             return path
     return None
 
@@ -65,7 +64,7 @@ class ContactPredictor:
             raise CotoError(f"hand {hand.name!r} declares no checkpoint and shares no installed hand's surface; train one "
                             f"with `coto train --hand {hand.name}` and set `checkpoint:` in its YAML, or pass weights=")
         self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES,
-                                           same_surface=lambda theirs: same_surface(fingerprint(hand), theirs))
+                                           same_surface=lambda theirs: same_surface(hand.fingerprint, theirs))
         self.cfg = self.model.cfg
         w = self.meta["workspace"]
         shipped = load_workspace(path)

@@ -28,7 +28,6 @@ from tqdm import tqdm
 from cotograsp_sdk import __version__
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
-from cotograsp_sdk.handprint.fingerprint import fingerprint
 from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.io import atomic_write_text, output_folder
 from cotograsp_sdk.network.checkpoint import load_training_state, save_model, save_training_state, save_workspace
@@ -133,7 +132,7 @@ def train(hand: Hand, cfg: NetworkConfig, out: Path, steps: int, eval_every: int
         except Exception as err:  # noqa: BLE001 - load_state_dict raises many kinds on another model's state
             raise _unresumable(state_path, err) from None
     net = torch.nn.parallel.DistributedDataParallel(model) if ctx.active else model
-    meta = {"hand": hand.name, "spec_hash": hand.embodiment.spec_hash, "surface": fingerprint(hand),
+    meta = {"hand": hand.name, "spec_hash": hand.embodiment.spec_hash, "surface": hand.fingerprint,
             "num_classes": cfg.num_classes,
             "workspace": {"num_points": ws.params.num_points, "num_configs": ws.params.num_configs, "seed": ws.params.seed},
             "sdk_version": __version__, "commit": _commit(), "seed": seed, "num_train_configs": num_train_configs,
