@@ -80,3 +80,34 @@ def test_new_refuses_to_overwrite_and_explains_a_urdf_without_fingers(capsys, ho
     assert code != 0 and "no link has two or more branches with movable joints" in err
     code, _, err = run_cli(capsys, "embodiment", "new", str(tmp_path / "missing.urdf"))
     assert code != 0 and "URDF not found" in err
+
+
+def _star_urdf(path, branches: int, with_geometry: int | None = None) -> None:
+    """A palm box with `branches` one-joint fingers; only the first `with_geometry` have shapes."""
+    box = '<collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision>'
+    links = [f'<link name="palm">{box}</link>']
+    joints = []
+    for i in range(branches):
+        shape = box if with_geometry is None or i < with_geometry else ""
+        links.append(f'<link name="f{i}">{shape}</link>')
+        joints.append(f'<joint name="j{i}" type="revolute"><parent link="palm"/><child link="f{i}"/>'
+                      f'<origin xyz="{0.02 * i} 0 0.05"/><axis xyz="1 0 0"/>'
+                      '<limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>')
+    path.write_text(f'<robot name="star">{"".join(links)}{"".join(joints)}</robot>')
+
+
+def test_new_names_what_it_cannot_propose(capsys, home, tmp_path):
+    (tmp_path / "h").mkdir()
+    six = tmp_path / "h" / "six.urdf"
+    _star_urdf(six, 6)
+    code, _, err = run_cli(capsys, "embodiment", "new", str(six))
+    assert code != 0 and "6 branches leave 'palm'; the taxonomy has 5 fingers" in err
+    bare = tmp_path / "h" / "bare.urdf"
+    _star_urdf(bare, 3, with_geometry=1)
+    code, _, err = run_cli(capsys, "embodiment", "new", str(bare))
+    assert code != 0 and "1 finger(s) with collision geometry under 'palm'; need 2 or more" in err
+    urdf = _urdf_copy("allegro", tmp_path / "hand")
+    (tmp_path / "elsewhere").mkdir()
+    code, _, err = run_cli(capsys, "embodiment", "new", str(urdf), "--out", str(tmp_path / "elsewhere" / "x.yaml"))
+    assert code != 0 and "the YAML must be written in the URDF's folder or above it" in err
+    assert not (tmp_path / "elsewhere" / "x.yaml").exists()
