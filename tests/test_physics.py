@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 
 from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
@@ -110,6 +111,37 @@ def test_static_overlaps_and_per_finger_pregrasp(tripod):
     others = [k for k in range(len(q)) if k not in index and hand.spec.joints[k] != "joint_0.0"]
     np.testing.assert_allclose(q_pre[others], first[others])  # fingers already free open by the first step only
     assert len(sim._fingers()) == 4  # Allegro: index, middle, ring, thumb
+
+
+def test_a_finger_whose_opening_runs_into_the_object_backs_away(tripod, monkeypatch):
+    """The index finger curled 0.4 rad into the ball, and an `open` pose that curls it further
+    (as the Shadow `open` pose swings its thumb into many objects): no opening clears it, so it
+    backs straight out of the object until it overlaps by at most 1 mm."""
+    import pybullet as p
+
+    from cotograsp_sdk.physics.simulate import PREGRASP_MAX_OVERLAP_M, PREGRASP_OPENING
+
+    hand, q, obj, geo, T, _ = tripod
+    sim = HandSimulator(hand)
+    sim._setup(protocol("cotograsp"))
+    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geo.convex_decomposition()), physicsClientId=sim.client)
+    body = p.createMultiBody(0, col, -1, T[:3, 3], [0, 0, 0, 1], physicsClientId=sim.client)
+    lower, upper = hand.model.lower.numpy(), hand.model.upper.numpy()
+    index = [hand.spec.joints.index(j) for j in ("joint_1.0", "joint_2.0", "joint_3.0")]
+    tight = q.copy()
+    tight[index] = np.minimum(tight[index] + 0.4, upper[index])
+    into = tight.copy()
+    into[index] = np.minimum(tight[index] + 0.15, upper[index])
+    real_pose = hand.model.pose
+    monkeypatch.setattr(hand.model, "pose", lambda name: torch.as_tensor(into, dtype=torch.float32) if name == "open" else real_pose(name))
+    finger = next(f for f in sim._fingers() if set(index) <= set(f[1]))
+    opened = [np.clip(tight + (into - tight) * a, lower, upper) for a in PREGRASP_OPENING]
+    assert min(max([sim._link_overlaps(qa, body).get(link, 0.0) for link in finger[0]] + [0.0]) for qa in opened) > 0.003
+    q_pre, widest = sim._pregrasp(tight, body, lower, upper)
+    assert widest == 1.0 and sim._overlap(q_pre, body) <= PREGRASP_MAX_OVERLAP_M
+    assert all(np.abs(q_pre[index] - qa[index]).max() > 0.01 for qa in opened)  # backed away, not opened
+    others = [k for k in range(len(q)) if k not in finger[1]]  # touching the ball by a few mm, their `open` is q:
+    assert np.abs(q_pre[others] - tight[others]).max() < 0.05  # they back off a little, no more
 
 
 def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod):

@@ -35,6 +35,14 @@ from cotograsp_sdk.record import GraspRecord, SimulationRecord
 #: object out; opening the whole hand together swung the Shadow thumb into the object.
 PREGRASP_OPENING = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 PREGRASP_MAX_OVERLAP_M = 0.001
+#: A finger that no opening clears (on the Shadow hand the `open` pose swings the thumb into
+#: the object: 42 of 67 iteration-cell pre-grasps overlapped it by more than 1 mm, most of
+#: them deeper than the grasp itself, and the first step threw the object at ~0.15 m/s) backs
+#: away instead: its deepest overlapping point is moved straight out of the object (the
+#: finger's Jacobian transposed), this far past the surface, at most PREGRASP_RETREAT_STEPS
+#: times.
+PREGRASP_RETREAT_CLEARANCE_M = 0.002
+PREGRASP_RETREAT_STEPS = 8
 #: Torque (N m) of a URDF joint that declares no effort (effort="0", as the Fourier hand's do):
 #: enough to move a finger, too little to hold much; `validate` warns about such joints.
 MIN_JOINT_EFFORT_NM = 0.1
@@ -229,17 +237,65 @@ class HandSimulator:
         return [(links, [k for k, j in enumerate(self.joint_ids) if j in links]) for links in roots.values()]
 
     def _pregrasp(self, q: np.ndarray, obj: int, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, float]:
-        """Pre-grasp joints (see PREGRASP_OPENING) and the largest opening any finger needed."""
+        """Pre-grasp joints (see PREGRASP_OPENING and PREGRASP_RETREAT_CLEARANCE_M) and the
+        largest opening any finger needed (1.0 for a finger that backed away instead)."""
         q_open = self.hand.model.pose("open").numpy()
         candidates = [np.clip(q + (q_open - q) * a, lower, upper) for a in PREGRASP_OPENING]
         depth = [self._link_overlaps(qa, obj) for qa in candidates]  # per candidate: link -> deepest overlap (m)
         q_pre, widest = candidates[0].copy(), PREGRASP_OPENING[0]
         for links, joints in self._fingers():
             per = [max([d.get(link, 0.0) for link in links] + [0.0]) for d in depth]
-            k = next((k for k, v in enumerate(per) if v <= PREGRASP_MAX_OVERLAP_M), int(np.argmin(per)))
-            q_pre[joints] = candidates[k][joints]
-            widest = max(widest, PREGRASP_OPENING[k])
+            k = next((k for k, v in enumerate(per) if v <= PREGRASP_MAX_OVERLAP_M), None)
+            if k is not None:
+                q_pre[joints] = candidates[k][joints]
+                widest = max(widest, PREGRASP_OPENING[k])
+                continue
+            backed, left = self._retreat(q, obj, links, joints, lower, upper)
+            if left < min(per):
+                q_pre[joints] = backed[joints]
+                widest = 1.0
+            else:
+                q_pre[joints] = candidates[int(np.argmin(per))][joints]
+                widest = max(widest, PREGRASP_OPENING[int(np.argmin(per))])
         return q_pre, widest
+
+    def _retreat(self, q: np.ndarray, obj: int, links: list[int], joints: list[int], lower: np.ndarray,
+                 upper: np.ndarray) -> tuple[np.ndarray, float]:
+        """One finger (its links and spec joint positions) backed straight out of the object from
+        joints q (PREGRASP_RETREAT_CLEARANCE_M). Returns the joints and the finger's overlap left (m)."""
+        c, q = self.client, q.copy()
+        left = 0.0
+        for _ in range(PREGRASP_RETREAT_STEPS + 1):
+            self._reset_joints(q)
+            p.performCollisionDetection(physicsClientId=c)
+            mine = [cp for cp in p.getClosestPoints(self.body, obj, 0.0, physicsClientId=c) if cp[3] in links]
+            cp = min(mine, key=lambda x: x[8], default=None)
+            left = max(-cp[8], 0.0) if cp is not None else 0.0
+            if left <= PREGRASP_MAX_OVERLAP_M:
+                break
+            out = np.asarray(cp[7])  # the object's normal there, pointing at the hand
+            J = self._point_jacobian(cp[3], np.asarray(cp[5]), joints)
+            g = J.T @ out
+            move = np.linalg.norm(J @ g)
+            if move < 1e-9:
+                break
+            q[joints] = np.clip(q[joints] + g * (left + PREGRASP_RETREAT_CLEARANCE_M) / move, lower[joints], upper[joints])
+        return q, left
+
+    def _point_jacobian(self, link: int, point: np.ndarray, joints: list[int]) -> np.ndarray:
+        """(3, n) how a point (world frame, metres) fixed to `link` moves per radian of the spec
+        joints `joints`, at the joints' current state (a <mimic> leader moves its followers too)."""
+        c, cols = self.client, self._movable_columns()
+        all_q = [p.getJointState(self.body, i, physicsClientId=c)[0] for i in cols]
+        com, com_orn = p.getLinkState(self.body, link, physicsClientId=c)[:2]
+        R = np.asarray(p.getMatrixFromQuaternion(com_orn)).reshape(3, 3)
+        local = R.T @ (point - np.asarray(com))  # calculateJacobian wants the COM frame
+        J, _ = p.calculateJacobian(self.body, link, local.tolist(), all_q, [0.0] * len(all_q), [0.0] * len(all_q),
+                                   physicsClientId=c)
+        J = np.asarray(J)
+        for leader, follower, multiplier in self.follower_columns:
+            J[:, cols[self.joint_ids[leader]]] += multiplier * J[:, cols[follower]]
+        return J[:, [cols[self.joint_ids[k]] for k in joints]]
 
     def _movable_columns(self) -> dict[int, int]:
         """pybullet joint index -> its column in calculateJacobian (movable joints, in body order)."""
@@ -259,8 +315,6 @@ class HandSimulator:
         c = self.client
         force = self.hand.spec.squeeze.contact_force_n
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
-        cols = self._movable_columns()
-        all_q = [p.getJointState(self.body, i, physicsClientId=c)[0] for i in cols]
         near = p.getClosestPoints(self.body, obj, CLOSING_REACH_M, physicsClientId=c)
         closing = 0
         for links, joints in self._fingers():
@@ -270,15 +324,7 @@ class HandSimulator:
             cp = min(mine, key=lambda x: x[8])  # the finger's nearest point to the object
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
             u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
-            com, com_orn = p.getLinkState(self.body, link, physicsClientId=c)[:2]
-            R = np.asarray(p.getMatrixFromQuaternion(com_orn)).reshape(3, 3)
-            local = R.T @ (on_hand - np.asarray(com))  # calculateJacobian wants the COM frame
-            J, _ = p.calculateJacobian(self.body, link, local.tolist(), all_q, [0.0] * len(all_q), [0.0] * len(all_q),
-                                       physicsClientId=c)
-            J = np.asarray(J)
-            for leader, follower, multiplier in self.follower_columns:  # a leader moves its followers too
-                J[:, cols[self.joint_ids[leader]]] += multiplier * J[:, cols[follower]]
-            J = J[:, [cols[self.joint_ids[k]] for k in joints]]  # (3, n) this finger's joints
+            J = self._point_jacobian(link, on_hand, joints)  # (3, n) this finger's joints
             g = J.T @ u  # joint-space direction that moves the point into the object
             move = J @ g
             if np.linalg.norm(move) < 1e-9:
