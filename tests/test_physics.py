@@ -81,6 +81,22 @@ def test_simulate_command_adds_outcomes(capsys, tripod, tmp_path):
     assert sim["success"] and set(sim["displacement_m"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
 
 
+def index_curled_into_ball(hand, q, geo, T):
+    """A simulator with the tripod's ball as a static body, and the tripod's joints with the
+    index finger curled 0.4 rad further, into the ball. Returns the simulator, the ball's body
+    id, the index finger's joint positions and those joints."""
+    import pybullet as p
+
+    sim = HandSimulator(hand)
+    sim._setup(protocol("cotograsp"))
+    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geo.convex_decomposition()), physicsClientId=sim.client)
+    body = p.createMultiBody(0, col, -1, T[:3, 3], [0, 0, 0, 1], physicsClientId=sim.client)
+    index = [hand.spec.joints.index(j) for j in ("joint_1.0", "joint_2.0", "joint_3.0")]
+    tight = q.copy()
+    tight[index] = np.minimum(tight[index] + 0.4, hand.model.upper.numpy()[index])
+    return sim, body, index, tight
+
+
 def test_static_overlaps_and_per_finger_pregrasp(tripod):
     """PyBullet's own overlap test: the posed tripod touches (within the final check's 5 mm), the ball pushed 1 cm
     towards the palm overlaps deeply; the pre-grasp opens the fingers that overlap until they
@@ -94,16 +110,8 @@ def test_static_overlaps_and_per_finger_pregrasp(tripod):
     deep = T.copy()
     deep[:3, 3] -= np.asarray(hand.spec.palm_direction) * 0.01
     assert probe.static_overlaps(q, deep, geo)[0] > touching + 0.005
-    sim = HandSimulator(hand)
-    sim._setup(protocol("cotograsp"))
-    import pybullet as p
-
-    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geo.convex_decomposition()), physicsClientId=sim.client)
-    body = p.createMultiBody(0, col, -1, T[:3, 3], [0, 0, 0, 1], physicsClientId=sim.client)
+    sim, body, index, tight = index_curled_into_ball(hand, q, geo, T)
     lower, upper = hand.model.lower.numpy(), hand.model.upper.numpy()
-    index = [hand.spec.joints.index(j) for j in ("joint_1.0", "joint_2.0", "joint_3.0")]
-    tight = q.copy()
-    tight[index] = np.minimum(tight[index] + 0.4, upper[index])  # the index finger curls into the ball
     assert sim._overlap(tight, body) > 0.005
     q_pre, widest = sim._pregrasp(tight, body, lower, upper)
     assert widest > PREGRASP_OPENING[0] and sim._overlap(q_pre, body) <= PREGRASP_MAX_OVERLAP_M
@@ -117,19 +125,11 @@ def test_a_finger_whose_opening_runs_into_the_object_backs_away(tripod, monkeypa
     """The index finger curled 0.4 rad into the ball, and an `open` pose that curls it further
     (as the Shadow `open` pose swings its thumb into many objects): no opening clears it, so it
     backs straight out of the object until it overlaps by at most 1 mm."""
-    import pybullet as p
-
     from cotograsp_sdk.physics.simulate import PREGRASP_MAX_OVERLAP_M, PREGRASP_OPENING
 
     hand, q, obj, geo, T, _ = tripod
-    sim = HandSimulator(hand)
-    sim._setup(protocol("cotograsp"))
-    col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geo.convex_decomposition()), physicsClientId=sim.client)
-    body = p.createMultiBody(0, col, -1, T[:3, 3], [0, 0, 0, 1], physicsClientId=sim.client)
+    sim, body, index, tight = index_curled_into_ball(hand, q, geo, T)
     lower, upper = hand.model.lower.numpy(), hand.model.upper.numpy()
-    index = [hand.spec.joints.index(j) for j in ("joint_1.0", "joint_2.0", "joint_3.0")]
-    tight = q.copy()
-    tight[index] = np.minimum(tight[index] + 0.4, upper[index])
     into = tight.copy()
     into[index] = np.minimum(tight[index] + 0.15, upper[index])
     real_pose = hand.model.pose
