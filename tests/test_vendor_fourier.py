@@ -50,6 +50,18 @@ def test_a_mimic_hand_onboards_and_grasps_without_a_network(capsys, tmp_path, mo
     code, out, err = run_cli(capsys, "simulate", str(grasps), "--protocol", "strict", "--workers", "1")
     assert code == 0, err
     assert "grasps held under the strict protocol" in out
+    # Its neighbouring proximal phalanges overlap as convex hulls at every pose; colliding them
+    # spun the joints at 40-65 rad/s and pressed with 50-1,900 N. The check leaves them apart.
+    from cotograsp_sdk.hand import load_hand
+    from cotograsp_sdk.physics.protocol import protocol
+    from cotograsp_sdk.physics.simulate import HandSimulator
+
+    sim = HandSimulator(load_hand("fourier6"))
+    sim._setup(protocol("strict"))
+    assert ("R_index_proximal_link", "R_middle_proximal_link") in sim.rest_overlaps and len(sim.rest_overlaps) == 3
+    code, out, err = run_cli(capsys, "simulate", str(grasps), "--protocol", "cotograsp", "--workers", "1", "--json")
+    assert code == 0, err
+    assert json.loads(out)[0]["max_contact_force_n"] < 50
 
 
 def test_new_proposes_the_frames_the_hand_written_yaml_declares(capsys, tmp_path, monkeypatch, fourier):

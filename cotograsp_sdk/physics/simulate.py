@@ -43,6 +43,13 @@ PREGRASP_MAX_OVERLAP_M = 0.001
 #: times.
 PREGRASP_RETREAT_CLEARANCE_M = 0.002
 PREGRASP_RETREAT_STEPS = 8
+#: Hand links whose collision shapes PyBullet sees overlapping by more than this at the
+#: straight pose (metres) never collide with each other in the check: the overlap is the
+#: convex hulls of the meshes, not the hand (the spec's own self-collision test passed at that
+#: pose), and the solver pushed such links apart every step. On the Fourier hand the
+#: neighbouring proximal phalanges overlap by 0.6-0.9 mm: their joints spun at 40-65 rad/s
+#: and threw the object 4-54 cm. The shipped Allegro and Shadow hands have no such pair.
+REST_OVERLAP_IGNORED_M = 0.0001
 #: Torque (N m) of a URDF joint that declares no effort (effort="0", as the Fourier hand's do):
 #: enough to move a finger, too little to hold much; `validate` warns about such joints.
 MIN_JOINT_EFFORT_NM = 0.1
@@ -141,11 +148,24 @@ class HandSimulator:
         for a, b in [tuple(x) for x in hand.spec.self_collision.ignore_pairs] + self._adjacent_pairs():
             if a in self.link_index and b in self.link_index:
                 p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
+        self.rest_overlaps = self._rest_overlaps()
+        for a, b in self.rest_overlaps:
+            p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         for i in range(-1, p.getNumJoints(self.body, physicsClientId=c)):
             p.changeDynamics(self.body, i, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
                              rollingFriction=0.0, jointDamping=0.0, physicsClientId=c)
         for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
+
+    def _rest_overlaps(self) -> list[tuple[str, str]]:
+        """Link pairs (names) that overlap by more than REST_OVERLAP_IGNORED_M at the straight
+        pose, after the ignore pairs (no stepping; the joints are set again before any run)."""
+        c = self.client
+        self._reset_joints(self.hand.model.pose("straight").numpy())
+        p.performCollisionDetection(physicsClientId=c)
+        name = {i: n for n, i in self.link_index.items()}
+        return sorted({tuple(sorted((name[cp[3]], name[cp[4]]))) for cp in p.getContactPoints(self.body, self.body, physicsClientId=c)
+                       if -cp[8] > REST_OVERLAP_IGNORED_M})
 
     def _adjacent_pairs(self) -> list[tuple[str, str]]:
         """Links that touch by construction: parent and child, and grandparent and grandchild
