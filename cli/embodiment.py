@@ -288,6 +288,15 @@ def cmd_add(args) -> int:
 
         ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
     network = network_statement(hand)
+    from cotograsp_sdk.physics.protocol import PROTOCOLS
+    from cotograsp_sdk.physics.simulate import HandSimulator
+
+    probe = HandSimulator(hand)
+    try:  # what the physics check will leave apart (physics/simulate.py REST_OVERLAP_IGNORED_M)
+        probe._setup(PROTOCOLS["strict"])
+        physics["rest_overlaps"] = [list(pair) for pair in probe.rest_overlaps]
+    finally:
+        probe.close()
     if args.json:
         print_json({"name": emb.name, "folder": str(target), "physics_urdf": physics,
                     "workspace_points": len(ws.points), "network": network})
@@ -300,6 +309,10 @@ def cmd_add(args) -> int:
         print(f"physics URDF: {len(physics['decomposed'])} concave collision meshes replaced by their convex parts "
               "(PyBullet collides with each mesh's hull): "
               + ", ".join(f"{link} ({n})" for link, n in physics["decomposed"].items()))
+    if physics["rest_overlaps"]:
+        print(f"physics check: {len(physics['rest_overlaps'])} link pairs overlap as PyBullet's convex hulls at the "
+              "straight pose and will not collide with each other: "
+              + ", ".join(f"{a} / {b}" for a, b in physics["rest_overlaps"]))
     print(f"workspace: {len(ws.points)} points ({ws.cache_path})")
     print(f"network: {network}")
     return 0

@@ -40,6 +40,7 @@ def test_a_mimic_hand_onboards_and_grasps_without_a_network(capsys, tmp_path, mo
     added = json.loads(out)
     assert added["workspace_points"] == 8192 and added["network"].startswith("none yet")
     assert added["physics_urdf"]["inertials_added"] == 6  # the wrist and the five tip frames
+    assert ["R_index_proximal_link", "R_middle_proximal_link"] in added["physics_urdf"]["rest_overlaps"]
     grasps = tmp_path / "g.json"
     code, out, err = run_cli(capsys, "grasp", "--hand", "fourier6", "--topology", "M12", "--no-network", "--num", "1",
                              "--seed", "0", "--pose-budget", "60", "--out", str(grasps))
@@ -50,15 +51,8 @@ def test_a_mimic_hand_onboards_and_grasps_without_a_network(capsys, tmp_path, mo
     code, out, err = run_cli(capsys, "simulate", str(grasps), "--protocol", "strict", "--workers", "1")
     assert code == 0, err
     assert "grasps held under the strict protocol" in out
-    # Its neighbouring proximal phalanges overlap as convex hulls at every pose; colliding them
-    # spun the joints at 40-65 rad/s and pressed with 50-1,900 N. The check leaves them apart.
-    from cotograsp_sdk.hand import load_hand
-    from cotograsp_sdk.physics.protocol import protocol
-    from cotograsp_sdk.physics.simulate import HandSimulator
-
-    sim = HandSimulator(load_hand("fourier6"))
-    sim._setup(protocol("strict"))
-    assert ("R_index_proximal_link", "R_middle_proximal_link") in sim.rest_overlaps and len(sim.rest_overlaps) == 3
+    # Its neighbouring proximal phalanges overlap as convex hulls at every pose (rest_overlaps
+    # above); colliding them spun the joints at 40-65 rad/s and pressed with 50-1,900 N.
     code, out, err = run_cli(capsys, "simulate", str(grasps), "--protocol", "cotograsp", "--workers", "1", "--json")
     assert code == 0, err
     assert json.loads(out)[0]["max_contact_force_n"] < 50
