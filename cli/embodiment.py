@@ -288,13 +288,11 @@ def cmd_add(args) -> int:
 
         ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
     network = network_statement(hand)
-    from cotograsp_sdk.physics.protocol import PROTOCOLS
     from cotograsp_sdk.physics.simulate import HandSimulator
 
     probe = HandSimulator(hand)
-    try:  # what the physics check will leave apart (physics/simulate.py REST_OVERLAP_IGNORED_M)
-        probe._setup(PROTOCOLS["strict"])
-        physics["rest_overlaps"] = [list(pair) for pair in probe.rest_overlaps]
+    try:
+        physics["rest_overlaps"] = [list(pair) for pair in probe.pairs_left_apart()]
     finally:
         probe.close()
     if args.json:

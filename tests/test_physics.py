@@ -163,9 +163,7 @@ def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod):
 def test_shipped_hands_have_no_links_overlapping_at_rest(name):
     """Only hands whose collision hulls overlap at the straight pose lose those pairs' collisions
     (REST_OVERLAP_IGNORED_M); the shipped hands keep every collision."""
-    sim = HandSimulator(load_hand(name))
-    sim._setup(protocol("strict"))
-    assert sim.rest_overlaps == []
+    assert HandSimulator(load_hand(name)).pairs_left_apart() == []
 
 
 def test_protocol_names_pick_the_closing():

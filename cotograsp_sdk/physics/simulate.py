@@ -157,6 +157,13 @@ class HandSimulator:
         for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
 
+    def pairs_left_apart(self) -> list[tuple[str, str]]:
+        """Link pairs (names) that never collide in the check because PyBullet sees them
+        overlapping at rest (REST_OVERLAP_IGNORED_M): what `coto embodiment add` reports."""
+        self._setup(PROTOCOLS["strict"])
+        self._probe_objects = None  # the scene was reset
+        return list(self.rest_overlaps)
+
     def _rest_overlaps(self) -> list[tuple[str, str]]:
         """Link pairs (names) that overlap by more than REST_OVERLAP_IGNORED_M at the straight
         pose, after the ignore pairs (no stepping; the joints are set again before any run)."""
