@@ -114,6 +114,7 @@ class HandSimulator:
         self.client = p.connect(p.DIRECT)
         self.body = None
         self._probe_objects: dict[str, int] | None = None  # static_overlaps' scene: convex-parts file -> body
+        self.rest_overlaps: list[tuple[str, str]] | None = None  # found at the first setup: they depend on the hand only
 
     def close(self) -> None:
         p.disconnect(self.client)
@@ -148,7 +149,8 @@ class HandSimulator:
         for a, b in [tuple(x) for x in hand.spec.self_collision.ignore_pairs] + self._adjacent_pairs():
             if a in self.link_index and b in self.link_index:
                 p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
-        self.rest_overlaps = self._rest_overlaps()
+        if self.rest_overlaps is None:
+            self.rest_overlaps = self._rest_overlaps()
         for a, b in self.rest_overlaps:
             p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         for i in range(-1, p.getNumJoints(self.body, physicsClientId=c)):
@@ -156,12 +158,14 @@ class HandSimulator:
                              rollingFriction=0.0, jointDamping=0.0, physicsClientId=c)
         for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
+        self.jacobian_columns = self._movable_columns()
 
     def pairs_left_apart(self) -> list[tuple[str, str]]:
         """Link pairs (names) that never collide in the check because PyBullet sees them
         overlapping at rest (REST_OVERLAP_IGNORED_M): what `coto embodiment add` reports."""
-        self._setup(PROTOCOLS["strict"])
-        self._probe_objects = None  # the scene was reset
+        if self.rest_overlaps is None:
+            self._setup(PROTOCOLS["strict"])
+            self._probe_objects = None  # the scene was reset
         return list(self.rest_overlaps)
 
     def _rest_overlaps(self) -> list[tuple[str, str]]:
@@ -312,7 +316,7 @@ class HandSimulator:
     def _point_jacobian(self, link: int, point: np.ndarray, joints: list[int]) -> np.ndarray:
         """(3, n) how a point (world frame, metres) fixed to `link` moves per radian of the spec
         joints `joints`, at the joints' current state (a <mimic> leader moves its followers too)."""
-        c, cols = self.client, self._movable_columns()
+        c, cols = self.client, self.jacobian_columns
         all_q = [p.getJointState(self.body, i, physicsClientId=c)[0] for i in cols]
         com, com_orn = p.getLinkState(self.body, link, physicsClientId=c)[:2]
         R = np.asarray(p.getMatrixFromQuaternion(com_orn)).reshape(3, 3)
