@@ -82,8 +82,9 @@ def test_new_refuses_to_overwrite_and_explains_a_urdf_without_fingers(capsys, ho
     assert code != 0 and "URDF not found" in err
 
 
-def _star_urdf(path, branches: int, with_geometry: int | None = None) -> None:
-    """A palm box with `branches` one-joint fingers; only the first `with_geometry` have shapes."""
+def _star_urdf(path, branches: int, with_geometry: int | None = None, lower: float = 0.0) -> None:
+    """A palm box with `branches` one-joint fingers (limits lower..1.5 rad); only the first
+    `with_geometry` have shapes."""
     box = '<collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision>'
     links = [f'<link name="palm">{box}</link>']
     joints = []
@@ -92,7 +93,7 @@ def _star_urdf(path, branches: int, with_geometry: int | None = None) -> None:
         links.append(f'<link name="f{i}">{shape}</link>')
         joints.append(f'<joint name="j{i}" type="revolute"><parent link="palm"/><child link="f{i}"/>'
                       f'<origin xyz="{0.02 * i} 0 0.05"/><axis xyz="1 0 0"/>'
-                      '<limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>')
+                      f'<limit lower="{lower}" upper="1.5" effort="1" velocity="1"/></joint>')
     path.write_text(f'<robot name="star">{"".join(links)}{"".join(joints)}</robot>')
 
 
@@ -106,6 +107,11 @@ def test_new_names_what_it_cannot_propose(capsys, home, tmp_path):
     _star_urdf(bare, 3, with_geometry=1)
     code, _, err = run_cli(capsys, "embodiment", "new", str(bare))
     assert code != 0 and "1 finger(s) with collision geometry under 'palm'; need 2 or more" in err
+    symmetric = tmp_path / "h" / "symmetric.urdf"  # no joint flexes to one side: no palm side to find
+    _star_urdf(symmetric, 4, lower=-1.5)
+    code, _, err = run_cli(capsys, "embodiment", "new", str(symmetric))
+    assert code != 0 and "cannot propose palm_direction: the geometry gives no direction; write it by hand" in err
+    assert not (tmp_path / "h" / "embodiment.yaml").exists()
     urdf = _urdf_copy("allegro", tmp_path / "hand")
     (tmp_path / "elsewhere").mkdir()
     code, _, err = run_cli(capsys, "embodiment", "new", str(urdf), "--out", str(tmp_path / "elsewhere" / "x.yaml"))
