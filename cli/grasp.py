@@ -40,6 +40,9 @@ def register(sub) -> None:
     p.add_argument("--wrench-energy", dest="wrench_energy", action="store_true",
                    default=option_default(SynthesisOptions, "wrench_energy"),
                    help="switch on: " + option_help(SynthesisOptions, "wrench_energy"))
+    p.add_argument("--whole-surface-penetration", dest="whole_surface_penetration", action="store_true",
+                   default=option_default(SynthesisOptions, "whole_surface_penetration"),
+                   help="switch on: " + option_help(SynthesisOptions, "whole_surface_penetration"))
     p.add_argument("--closure-ranking", dest="rank_by_closure", action="store_true",
                    default=option_default(SynthesisOptions, "rank_by_closure"),
                    help="switch on: " + option_help(SynthesisOptions, "rank_by_closure"))
@@ -56,7 +59,7 @@ def register(sub) -> None:
 def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
-    fields = {f: getattr(args, f) for f in (*SWITCHES, "wrench_energy", "rank_by_closure", "use_network", "pose_budget",
+    fields = {f: getattr(args, f) for f in (*SWITCHES, "wrench_energy", "rank_by_closure", "whole_surface_penetration", "use_network", "pose_budget",
                                                   "resample_budget")}
     return validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
 

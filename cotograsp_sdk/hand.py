@@ -22,10 +22,10 @@ import trimesh
 
 from cotograsp_sdk.embodiment.loading import Embodiment, load_embodiment
 from cotograsp_sdk.handprint.fingerprint import fingerprint
-from cotograsp_sdk.handprint.handprint import DEFAULT_NUM_POINTS, Handprint, build_handprint
+from cotograsp_sdk.handprint.handprint import BACKGROUND, DEFAULT_NUM_POINTS, Handprint, build_handprint
 from cotograsp_sdk.handprint.workspace import Workspace, WorkspaceParams, load_or_build_workspace
 from cotograsp_sdk.kinematics.hand_model import HandModel
-from cotograsp_sdk.kinematics.surface import SelfCollision, link_meshes
+from cotograsp_sdk.kinematics.surface import SelfCollision, even_surface_samples, link_meshes
 from cotograsp_sdk.plugins.registry import get_embodiment
 from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching
 from cotograsp_sdk.topology.templates import HandTopologies, HandTopology, topologies_of
@@ -60,6 +60,14 @@ class Hand:
     def fingerprint(self) -> dict:
         """The hand as the network sees it, without names (handprint/fingerprint.py)."""
         return fingerprint(self)
+
+    @cached_property
+    def surface(self) -> Handprint:
+        """Even samples of every link's whole surface, about 5 mm apart: what E_pen keeps out of
+        the object. A Handprint for its FK (link-sorted blocks); every point is zone BACKGROUND,
+        as these are not contact zones."""
+        s = even_surface_samples(self.model, self.meshes)
+        return Handprint(s.points, s.normals, s.link_index, torch.full_like(s.link_index, BACKGROUND))
 
     @cached_property
     def collision(self) -> SelfCollision:

@@ -103,6 +103,21 @@ def test_energy_optimisation_pulls_fingertips_to_targets(ball):
     assert terms["pen"][0] == 0
 
 
+def test_whole_surface_e_pen_sees_the_back_of_the_palm(ball):
+    """The handprint holds only the palm's front face: an object 4 mm into the back of the palm
+    costs nothing on it, and costs energy with whole_surface (every link's whole surface)."""
+    hand = load_hand("shadow")
+    obj, geo = ball
+    q = hand.model.pose("straight")[None]
+    T_po = torch.eye(4)[None]
+    T_po[0, :3, 3] = torch.tensor([0.011, 0.0111 + 0.03 - 0.004, 0.038])  # palm box: back face at y = +11.1 mm
+    handprint = hand.handprint_in_object(q[0], T_po[0].double().numpy())[:, :3]
+    assert geo.signed_distance(handprint).min() > 0.005  # the handprint is well clear
+    args = (q, T_po, ContactTargets.from_lists([{}]), torch.zeros(1, 23, dtype=torch.bool))
+    assert GraspEnergy(hand, geo).terms(*args, late=True)["pen"][0] == 0
+    assert GraspEnergy(hand, geo, whole_surface=True).terms(*args, late=True)["pen"][0] > 0.01  # metres, summed
+
+
 def test_pose_refinement_is_bounded_and_turns_about_the_object_centre():
     T = torch.eye(4)[None].repeat(2, 1, 1)
     T[:, :3, 3] = torch.tensor([0.1, 0.0, 0.05])

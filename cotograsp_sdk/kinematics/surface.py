@@ -21,6 +21,12 @@ SELF_COLLISION_POINTS_PER_LINK = 64
 #: Most dense surface samples of one hand (the shipped hands take 70k-120k): bounds the
 #: handprint's memory to about 100 MB whatever the URDF and samples_per_cm2 say.
 MAX_SURFACE_SAMPLES = 2_000_000
+#: Spacing (metres) of the even whole-surface samples the optimiser's E_pen tests against the
+#: object. The handprint holds only the surface that faces the grasp, and the 64
+#: self-collision samples of the palm lie 17 mm apart: both let a cube's edge 7 mm into the
+#: palm unseen, where PyBullet then found 10-16 mm. At 5 mm an edge can stay unseen to about
+#: half the spacing (2.5 mm), inside the final check's 5 mm with PyBullet's ~1.4 mm margin.
+PENETRATION_SAMPLE_SPACING_M = 0.005
 #: Configurations tested per chunk (bounds the near-pair distance tensors to a few hundred MB).
 SELF_COLLISION_CHUNK = 256
 
@@ -54,6 +60,24 @@ def sample_link_surfaces(hand: HandModel, meshes: dict[str, trimesh.Trimesh], pe
     for name, mesh in meshes.items():
         count = max(32, int(round(mesh.area * 1e4 * per_cm2)))
         p, face = trimesh.sample.sample_surface(mesh, count, seed=seed)
+        pts.append(np.asarray(p))
+        nrm.append(mesh.face_normals[face])
+        idx.append(np.full(len(p), hand.link_names.index(name)))
+    return LinkSurface(
+        points=torch.tensor(np.concatenate(pts), dtype=hand.dtype),
+        normals=torch.tensor(np.concatenate(nrm), dtype=hand.dtype),
+        link_index=torch.tensor(np.concatenate(idx), dtype=torch.long),
+    )
+
+
+def even_surface_samples(hand: HandModel, meshes: dict[str, trimesh.Trimesh],
+                         spacing_m: float = PENETRATION_SAMPLE_SPACING_M) -> LinkSurface:
+    """Samples of every link's whole surface about `spacing_m` apart (at least 8 per link)."""
+    pts, nrm, idx = [], [], []
+    for name, mesh in meshes.items():
+        count = max(8, int(np.ceil(mesh.area / spacing_m ** 2)))
+        with _quiet_trimesh():  # it logs "only got N/M samples!" when the spacing rule drops some
+            p, face = trimesh.sample.sample_surface_even(mesh, count, radius=spacing_m * 0.5, seed=0)
         pts.append(np.asarray(p))
         nrm.append(mesh.face_normals[face])
         idx.append(np.full(len(p), hand.link_names.index(name)))

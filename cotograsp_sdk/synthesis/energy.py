@@ -78,8 +78,9 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
 
 
 class GraspEnergy:
-    def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False):
-        """wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0)."""
+    def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False, whole_surface: bool = False):
+        """wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0).
+        whole_surface: E_pen over every link's whole surface (else over the handprint's points)."""
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
         self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
@@ -91,6 +92,7 @@ class GraspEnergy:
         self.pairs = col.pairs
         self.link_idx = col.link_idx
         self.link_centre = col.points.mean(1)  # (G, 3) link-frame centroids of the collision samples
+        self.whole_surface = whole_surface
 
     def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
               late: bool) -> dict[str, Tensor]:
@@ -111,9 +113,17 @@ class GraspEnergy:
         Hs, zs = H[:, self.every], zone[self.every]
         Ho = (Hs - t) @ R
         sdf = self.geo.signed_distance(Ho)  # (B, N/stride)
-        # Depth inside the mesh or inside the convex parts PyBullet collides with (which fill
-        # cavities): a grasp the physics engine sees as penetrating fails there with > 500 N.
-        depth = torch.maximum(torch.relu(-sdf), self.geo.physics_depth_grid.query(Ho.reshape(-1, 3)).view(sdf.shape))
+        # E_pen: depth inside the mesh or inside the convex parts PyBullet collides with (which
+        # fill cavities), summed over the sub-sampled handprint, or with whole_surface over every
+        # link's whole surface. The handprint holds only the surface that faces the grasp; the
+        # backs and sides it lacks were what PyBullet found 5-20 mm deep in most grasps the
+        # final check refused for penetration (covering them held fewer grasps: results.md).
+        if self.whole_surface:
+            Xo = (hand.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
+            sdf_x = self.geo.signed_distance(Xo)
+        else:
+            Xo, sdf_x = Ho, sdf
+        depth = torch.maximum(torch.relu(-sdf_x), self.geo.physics_depth_grid.query(Xo.reshape(-1, 3)).view(sdf_x.shape))
         e_pen = depth.sum(-1)
         limits = torch.relu(q - hand.model.upper).pow(2).sum(-1) + torch.relu(hand.model.lower - q).pow(2).sum(-1)
         out = {"dist": e_dist, "pen": e_pen, "joint": limits}

@@ -29,6 +29,9 @@ class SynthesisOptions(BaseModel):
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
                                                      "at friction 0.6 first, then by balance (synthesis/stability.py; "
                                                      "measured neutral, so off)")
+    whole_surface_penetration: bool = Field(False, description="E_pen over every link's whole surface, not only the "
+                                                               "handprint's grasping side: far fewer grasps refused for "
+                                                               "penetration, but fewer hold (docs/results.md), so off")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -47,6 +50,7 @@ ABLATIONS: dict[str, dict] = {
     "wrench-energy": {"wrench_energy": True},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
+    "whole-surface-penetration": {"whole_surface_penetration": True},
 }
 
 

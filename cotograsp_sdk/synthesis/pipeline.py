@@ -238,7 +238,7 @@ class GraspSynthesizer:
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
         hand, opt = self.hand, self.options
         t = time.perf_counter()
-        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy)
+        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration)
         S = len(opt.starts)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
