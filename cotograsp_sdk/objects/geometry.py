@@ -60,7 +60,9 @@ PARALLEL_QUERY_FROM = 10_000
 #: surface, 0 outside, fractional near holes; overlapping pieces add up past 1).
 INSIDE_WINDING_NUMBER = 0.5
 #: VHACD settings for the physics engine's convex parts (vhacdx's defaults: at most 64 parts,
-#: 400k voxels): measured on 10 dev meshes in benchmarks/bench_libraries.py.
+#: 400k voxels): measured on 10 dev meshes in benchmarks/bench_libraries.py. 100k voxels is
+#: 2.3x faster (mug 5.4 -> 2.3 s) with the mesh as close to the parts, but fewer grasps held
+#: under strict on the iteration cells (docs/results.md), so it is not used.
 VHACD_PARAMS = {"maxConvexHulls": 64, "resolution": 400_000}
 #: Objects at least this convex (V / V_hull) collide as their hull, one part: VHACD cut the
 #: convex toy cylinder into 64 parts (3.5 s) that stray inside the surface.
@@ -141,7 +143,7 @@ class ObjectGeometry:
     # -- cache ---------------------------------------------------------------------
     def _cache_folder(self) -> Path:
         key = json.dumps({"file": file_digest(self.obj.path), "scale": self.obj.scale, "res": self.resolution,
-                          "pad": SDF_PADDING_M, "v": CACHE_VERSION}, sort_keys=True)
+                          "pad": SDF_PADDING_M, "vhacd": VHACD_PARAMS, "v": CACHE_VERSION}, sort_keys=True)
         return cache_dir() / "objects" / hashlib.sha256(key.encode()).hexdigest()[:16]
 
     def _cached_arrays(self, name: str, build) -> dict[str, np.ndarray]:
