@@ -223,32 +223,35 @@ def test_wrench_energy_is_differentiable_and_off_by_default(ball):
 
 def test_contact_imbalance_of_opposed_and_one_sided_contacts():
     """Thumb and index pressing from opposite sides cancel (0); both from one side add (1)."""
-    from cotograsp_sdk.synthesis.stability import contact_imbalance
+    from cotograsp_sdk.synthesis.stability import PartContacts
 
     zone = torch.tensor([10, 10, 22, 22, 4])
     touching = torch.tensor([True, True, True, True, False])
     sdf = torch.tensor([-0.001, 0.002, -0.001, 0.003, 0.0])
+    points = torch.zeros(5, 3)
     opposed = torch.tensor([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, 1]])  # outward gradients
-    assert contact_imbalance(zone, touching, sdf, opposed) == pytest.approx(0.0)
+    assert PartContacts.of(points, zone, touching, sdf, opposed).imbalance() == pytest.approx(0.0)
     same = torch.tensor([[1.0, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
-    assert contact_imbalance(zone, touching, sdf, same) == pytest.approx(1.0)
-    assert contact_imbalance(zone, torch.tensor([True, False, False, False, False]), sdf, same) == 1.0  # one part
+    assert PartContacts.of(points, zone, touching, sdf, same).imbalance() == pytest.approx(1.0)
+    one_part = torch.tensor([True, False, False, False, False])
+    assert PartContacts.of(points, zone, one_part, sdf, same).imbalance() == 1.0
 
 
 def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     """One contact per finger (the deepest): thumb, index and middle 120 deg apart around a
     sphere are in force closure at friction 0.6; thumb and index alone cannot resist a torque
     about the line through them (-1); the quality grows with friction."""
-    from cotograsp_sdk.synthesis.stability import part_force_closure
+    from cotograsp_sdk.synthesis.stability import PartContacts
 
     p, n = _sphere_contacts([0, 120, 240])
     zone = torch.tensor([22, 10, 14])  # thumb, index and middle distal
     points, gradient = torch.tensor(p, dtype=torch.float32), torch.tensor(-n, dtype=torch.float32)  # outward
     touching, sdf = torch.ones(3, dtype=torch.bool), torch.full((3,), -0.001)
-    three = part_force_closure(points, zone, touching, sdf, gradient, 0.04, mu=0.6)
+    parts = PartContacts.of(points, zone, touching, sdf, gradient)
+    three = parts.force_closure(0.04, mu=0.6)
     assert three > 0
-    assert part_force_closure(points, zone, touching, sdf, gradient, 0.04, mu=1.0) > three
+    assert parts.force_closure(0.04, mu=1.0) > three
     two = torch.tensor([True, True, False])
-    assert part_force_closure(points, zone, two, sdf, gradient, 0.04, mu=0.6) == -1.0
+    assert PartContacts.of(points, zone, two, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
     same_finger = torch.tensor([10, 10, 10])  # one finger: one contact, never force closure
-    assert part_force_closure(points, same_finger, touching, sdf, gradient, 0.04, mu=0.6) == -1.0
+    assert PartContacts.of(points, same_finger, touching, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0

@@ -30,7 +30,7 @@ from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_co
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.synthesis.stability import contact_imbalance, part_force_closure
+from cotograsp_sdk.synthesis.stability import PartContacts
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
 from cotograsp_sdk.topology.recognition import observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
@@ -337,10 +337,9 @@ class GraspSynthesizer:
         touching = self.hand.contacts(Ho, geo)
         rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
         sdf, grad = geo.signed_distance_and_gradient(Ho)
-        zone = self.hand.handprint.zone
-        imbalance = contact_imbalance(zone, touching, sdf, grad)
-        closure = part_force_closure(Ho[:, :3], zone, touching, sdf, grad, radius_m)
-        return rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), imbalance, closure
+        parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
+        return (rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), parts.imbalance(),
+                parts.force_closure(radius_m))
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,

@@ -11,7 +11,7 @@ deepest touching handprint point presses along the inward normal there:
 On the dev iteration cells (Allegro, 77 found grasps), grasps with imbalance < 0.3 held under
 `strict` twice as often as the rest (0.55 vs 0.27).
 
-The imbalance ignores torques and friction. part_force_closure asks the full question of the
+The imbalance ignores torques and friction. PartContacts.force_closure asks the full question of the
 same contacts: can they resist any wrench with friction 0.6 (Ferrari-Canny)? It predicts
 holding better (Shadow iteration grasps: 4 of 11 in force closure held under `strict`, 4 of 56
 others; Allegro 23 of 34 vs 26 of 54), but ranking by it first (the rank_by_closure option)
@@ -19,6 +19,8 @@ changed nothing, as too few candidates are in force closure; it is recorded per 
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -32,44 +34,40 @@ from cotograsp_sdk.zones import ZONES
 STABILITY_FRICTION_MU = 0.6
 
 
-def part_contacts(zone: Tensor, touching: Tensor, signed_distance: Tensor, gradient: Tensor) -> Tensor:
-    """Per touching hand part (each finger, the palm) the index of its deepest touching
-    handprint point: where the closing presses (one force per finger). (K,) long.
+@dataclass
+class PartContacts:
+    """Per touching hand part (each finger, the palm) its deepest touching handprint point and
+    the object's inward normal there: where the closing presses (one force per part)."""
 
-    Args:
-        zone: (N,) handprint zone ids.
-        touching: (N,) bool, the contact rule's verdict per point.
-        signed_distance: (N,) the object's SDF at the points (metres, negative inside).
-        gradient: (N, 3) its gradient there (outward), object frame.
-    """
-    picked = []
-    for part in sorted({p for _, p in ZONES.values()}):
-        ids = torch.tensor([z for z, (_, p) in ZONES.items() if p == part])
-        mine = touching & torch.isin(zone, ids)
-        if mine.any():
-            picked.append(int(torch.nonzero(mine).squeeze(1)[signed_distance[mine].argmin()]))
-    return torch.tensor(picked, dtype=torch.long)
+    points: Tensor  # (K, 3) object centred frame, metres
+    inward: Tensor  # (K, 3) unit normals into the object
 
+    @staticmethod
+    def of(points: Tensor, zone: Tensor, touching: Tensor, signed_distance: Tensor, gradient: Tensor) -> "PartContacts":
+        """points (N, 3) the handprint in the object's centred frame (metres); zone (N,) its zone
+        ids; touching (N,) bool, the contact rule's verdict; signed_distance (N,) the object's
+        SDF there (metres, negative inside); gradient (N, 3) its outward gradient."""
+        picked = []
+        for part in sorted({p for _, p in ZONES.values()}):
+            ids = torch.tensor([z for z, (_, p) in ZONES.items() if p == part])
+            mine = touching & torch.isin(zone, ids)
+            if mine.any():
+                picked.append(int(torch.nonzero(mine).squeeze(1)[signed_distance[mine].argmin()]))
+        idx = torch.tensor(picked, dtype=torch.long)
+        return PartContacts(points[idx, :3], -torch.nn.functional.normalize(gradient[idx], dim=1))
 
-def contact_imbalance(zone: Tensor, touching: Tensor, signed_distance: Tensor, gradient: Tensor) -> float:
-    """The imbalance above (unitless, 0..1; 1.0 when fewer than two parts touch); arguments
-    as part_contacts."""
-    picked = part_contacts(zone, touching, signed_distance, gradient)
-    if len(picked) < 2:
-        return 1.0
-    normals = -torch.nn.functional.normalize(gradient[picked], dim=1)
-    return float(normals.sum(0).norm() / len(picked))
+    def imbalance(self) -> float:
+        """The imbalance above (unitless, 0..1; 1.0 when fewer than two parts touch)."""
+        if len(self.points) < 2:
+            return 1.0
+        return float(self.inward.sum(0).norm() / len(self.points))
 
-
-def part_force_closure(points: Tensor, zone: Tensor, touching: Tensor, signed_distance: Tensor, gradient: Tensor,
-                       radius_m: float, mu: float = STABILITY_FRICTION_MU) -> float:
-    """Ferrari-Canny quality of the per-part contacts (part_contacts) with friction `mu`: the
-    radius of the largest ball about the origin inside the hull of their unit contact wrenches
-    (synthesis/force_closure.py; > 0 iff they are in force closure), -1.0 when they are not.
-    points: (N, 3) the handprint in the object's centred frame (metres); radius_m scales torques."""
-    picked = part_contacts(zone, touching, signed_distance, gradient)
-    if len(picked) < 2:
-        return -1.0
-    normals = -torch.nn.functional.normalize(gradient[picked], dim=1)
-    wrenches = contact_wrenches(points[picked].detach().double().numpy(), normals.detach().double().numpy(), np.zeros(3), radius_m, mu=mu)
-    return ferrari_canny(wrenches)
+    def force_closure(self, radius_m: float, mu: float = STABILITY_FRICTION_MU) -> float:
+        """Ferrari-Canny quality with friction `mu`: the radius of the largest ball about the
+        origin inside the hull of the unit contact wrenches (synthesis/force_closure.py; > 0 iff
+        in force closure), -1.0 when they are not. radius_m scales the torques."""
+        if len(self.points) < 2:
+            return -1.0
+        wrenches = contact_wrenches(self.points.detach().double().numpy(), self.inward.detach().double().numpy(),
+                                    np.zeros(3), radius_m, mu=mu)
+        return ferrari_canny(wrenches)
