@@ -4,7 +4,8 @@ The palm frame is the world frame: the hand's base is fixed so that its palm sit
 origin, the object (100 g, convex decomposition) is placed at T_palm_object, gravity is
 off. Joints start at the pre-grasp (each finger opened until it is clear of the object) and
 close to q. Then every finger within CLOSING_REACH_M of the object closes onto it with its
-joint torques capped so that it presses with the hand's `squeeze.contact_force_n`, and holds
+joint torques capped so that it presses with the hand's `squeeze.contact_force_n` (planned
+CLOSING_PLANS times, so that a finger follows an object another one pushed), and holds
 that (the protocol's `closing` "force"; "squeeze" drives to the record's squeezed joints at
 full URDF effort instead, for ablation). After settling, a constant force pushes the object
 along +x, -x, +y, -y, +z, -z for `hold_s` each. Success: the object stays within 2 cm of its
@@ -63,6 +64,12 @@ CLOSING_REACH_M = 0.02
 #: that the torque cap, not the target, sets the force; close enough that a finger whose
 #: opposite one yields under a push stops within 1 cm (the success test allows 2 cm).
 CLOSING_PRESS_M = 0.005
+#: Times the closing is planned over close_s (each finger's nearest point and its line to the
+#: object read again from the current state): a finger whose object another finger pushed
+#: away follows it instead of stopping at its first target. On the iteration grasps, 5 plans
+#: instead of 1 held Allegro 52 -> 57 of 88 under strict, 76 -> 84 under cotograsp; Shadow
+#: 11 -> 11 of 67 and 46 -> 53.
+CLOSING_PLANS = 5
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
 MIN_CLOSING_TORQUE_NM = 0.05
@@ -425,11 +432,15 @@ class HandSimulator:
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
         if closing == "force":
-            q_reached = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
-            targets, caps, res.closing_fingers = self._closing(obj, q_reached, lower, upper)
-            for k in range(1, 11):
-                self._set_targets(q_reached + (targets - q_reached) * k / 10, caps)
-                step(n_close // 10)
+            ramp = 10 // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
+            for plan in range(CLOSING_PLANS):
+                q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
+                targets, caps, fingers = self._closing(obj, q_now, lower, upper)
+                if plan == 0:
+                    res.closing_fingers = fingers
+                for k in range(1, ramp + 1):
+                    self._set_targets(q_now + (targets - q_now) * k / ramp, caps)
+                    step(n_close // 10)
         else:  # "squeeze": the record's squeezed joints at full effort (seed section J)
             for k in range(1, 11):
                 self._set_targets(q + (q_squeeze - q) * k / 10)
