@@ -64,11 +64,11 @@ CLOSING_REACH_M = 0.02
 #: that the torque cap, not the target, sets the force; close enough that a finger whose
 #: opposite one yields under a push stops within 1 cm (the success test allows 2 cm).
 CLOSING_PRESS_M = 0.005
-#: Times the closing is planned over close_s (each finger's nearest point and its line to the
-#: object read again from the current state): a finger whose object another finger pushed
-#: away follows it instead of stopping at its first target. On the iteration grasps, 5 plans
-#: instead of 1 held Allegro 52 -> 57 of 88 under strict, 76 -> 84 under cotograsp; Shadow
-#: 11 -> 11 of 67 and 46 -> 53.
+#: Times the closing is planned over close_s, from the current state: a finger not touching
+#: (one whose object another finger pushed away) follows the object instead of stopping at
+#: its first target; a touching finger keeps the target it presses with (re-targeting it too
+#: pushed pinched objects out). On the iteration grasps, 5 plans instead of 1 held Allegro
+#: 52 -> 62 of 88 under strict, 76 -> 83 under cotograsp; Shadow 11 -> 13 of 67 and 46 -> 52.
 CLOSING_PLANS = 5
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
@@ -343,7 +343,8 @@ class HandSimulator:
                 cols[i] = len(cols)
         return cols
 
-    def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                 previous: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, int]:
         """The force-limited closing (module docstring): per joint (spec order) a position target
         and a torque cap (N m). Fingers with a link within CLOSING_REACH_M of the object close: the
         finger's nearest point moves along the line to the object, its target the gap plus
@@ -361,6 +362,10 @@ class HandSimulator:
                 continue
             cp = min(mine, key=lambda x: x[8])  # the finger's nearest point to the object
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
+            if previous is not None and gap <= 0:  # touching: keeps the target it presses with
+                targets[joints], caps[joints] = previous[0][joints], previous[1][joints]
+                closing += 1
+                continue
             u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
             J = self._point_jacobian(link, on_hand, joints)  # (3, n) this finger's joints
             g = J.T @ u  # joint-space direction that moves the point into the object
@@ -433,9 +438,11 @@ class HandSimulator:
         phase[0] = "closing"
         if closing == "force":
             ramp = 10 // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
+            plan_now = None
             for plan in range(CLOSING_PLANS):
                 q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
-                targets, caps, fingers = self._closing(obj, q_now, lower, upper)
+                targets, caps, fingers = self._closing(obj, q_now, lower, upper, plan_now)
+                plan_now = (targets, caps)
                 if plan == 0:
                     res.closing_fingers = fingers
                 for k in range(1, ramp + 1):
