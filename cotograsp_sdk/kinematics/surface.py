@@ -49,35 +49,36 @@ def link_meshes(hand: HandModel) -> dict[str, trimesh.Trimesh]:
 def sample_link_surfaces(hand: HandModel, meshes: dict[str, trimesh.Trimesh], per_cm2: float, seed: int = 0) -> LinkSurface:
     """Area-weighted random samples (`per_cm2` per square centimetre, at least 32 per link);
     at most MAX_SURFACE_SAMPLES in all (a SpecError names samples_per_cm2 beyond that)."""
-    total = sum(max(32, int(round(mesh.area * 1e4 * per_cm2))) for mesh in meshes.values())
+    def count(mesh: trimesh.Trimesh) -> int:
+        return max(32, int(round(mesh.area * 1e4 * per_cm2)))
+
+    total = sum(count(mesh) for mesh in meshes.values())
     if total > MAX_SURFACE_SAMPLES:
         emb = hand.embodiment
         area = sum(mesh.area for mesh in meshes.values()) * 1e4
         raise SpecError(str(emb.spec_path), [(emb.line_of("handprint"), "handprint.samples_per_cm2",
             f"{per_cm2:g} per cm^2 on {area:.0f} cm^2 of link surface is {total} samples, more than "
             f"{MAX_SURFACE_SAMPLES}; lower samples_per_cm2 (or check the URDF's units)")])
-    pts, nrm, idx = [], [], []
-    for name, mesh in meshes.items():
-        count = max(32, int(round(mesh.area * 1e4 * per_cm2)))
-        p, face = trimesh.sample.sample_surface(mesh, count, seed=seed)
-        pts.append(np.asarray(p))
-        nrm.append(mesh.face_normals[face])
-        idx.append(np.full(len(p), hand.link_names.index(name)))
-    return LinkSurface(
-        points=torch.tensor(np.concatenate(pts), dtype=hand.dtype),
-        normals=torch.tensor(np.concatenate(nrm), dtype=hand.dtype),
-        link_index=torch.tensor(np.concatenate(idx), dtype=torch.long),
-    )
+    return _link_surface(hand, meshes, lambda mesh: trimesh.sample.sample_surface(mesh, count(mesh), seed=seed))
 
 
 def even_surface_samples(hand: HandModel, meshes: dict[str, trimesh.Trimesh],
                          spacing_m: float = PENETRATION_SAMPLE_SPACING_M) -> LinkSurface:
     """Samples of every link's whole surface about `spacing_m` apart (at least 8 per link)."""
+
+    def sample(mesh: trimesh.Trimesh):
+        with _quiet_trimesh():  # it logs "only got N/M samples!" when the spacing rule drops some
+            count = max(8, int(np.ceil(mesh.area / spacing_m ** 2)))
+            return trimesh.sample.sample_surface_even(mesh, count, radius=spacing_m * 0.5, seed=0)
+
+    return _link_surface(hand, meshes, sample)
+
+
+def _link_surface(hand: HandModel, meshes: dict[str, trimesh.Trimesh], sample) -> LinkSurface:
+    """Every link's samples, `sample(mesh) -> (points, face indices)`, with their face normals."""
     pts, nrm, idx = [], [], []
     for name, mesh in meshes.items():
-        count = max(8, int(np.ceil(mesh.area / spacing_m ** 2)))
-        with _quiet_trimesh():  # it logs "only got N/M samples!" when the spacing rule drops some
-            p, face = trimesh.sample.sample_surface_even(mesh, count, radius=spacing_m * 0.5, seed=0)
+        p, face = sample(mesh)
         pts.append(np.asarray(p))
         nrm.append(mesh.face_normals[face])
         idx.append(np.full(len(p), hand.link_names.index(name)))
