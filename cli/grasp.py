@@ -17,6 +17,9 @@ PROGRESS_BAR_FROM = 4
 SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-closure",
             "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking"}
+#: Options of SynthesisOptions, off by default, that the CLI turns on.
+ENABLERS = {"wrench_energy": "--wrench-energy", "whole_surface_penetration": "--whole-surface-penetration",
+            "rank_by_closure": "--closure-ranking"}
 
 
 def register(sub) -> None:
@@ -37,15 +40,9 @@ def register(sub) -> None:
     for field, flag in SWITCHES.items():
         p.add_argument(flag, dest=field, action="store_false", default=option_default(SynthesisOptions, field),
                        help="switch off: " + option_help(SynthesisOptions, field))
-    p.add_argument("--wrench-energy", dest="wrench_energy", action="store_true",
-                   default=option_default(SynthesisOptions, "wrench_energy"),
-                   help="switch on: " + option_help(SynthesisOptions, "wrench_energy"))
-    p.add_argument("--whole-surface-penetration", dest="whole_surface_penetration", action="store_true",
-                   default=option_default(SynthesisOptions, "whole_surface_penetration"),
-                   help="switch on: " + option_help(SynthesisOptions, "whole_surface_penetration"))
-    p.add_argument("--closure-ranking", dest="rank_by_closure", action="store_true",
-                   default=option_default(SynthesisOptions, "rank_by_closure"),
-                   help="switch on: " + option_help(SynthesisOptions, "rank_by_closure"))
+    for field, flag in ENABLERS.items():
+        p.add_argument(flag, dest=field, action="store_true", default=option_default(SynthesisOptions, field),
+                       help="switch on: " + option_help(SynthesisOptions, field))
     p.add_argument("--no-network", dest="use_network", action="store_false", default=True,
                    help="no-network baseline: template zones projected onto the object (needs no checkpoint)")
     for field in ("pose_budget", "resample_budget"):
@@ -59,8 +56,7 @@ def register(sub) -> None:
 def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
-    fields = {f: getattr(args, f) for f in (*SWITCHES, "wrench_energy", "rank_by_closure", "whole_surface_penetration", "use_network", "pose_budget",
-                                                  "resample_budget")}
+    fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "pose_budget", "resample_budget")}
     return validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
 
 
