@@ -101,7 +101,7 @@ class SimResult:
     penetration_m: float = 0.0  # deepest hand-object contact after settling
     contacts: int = 0
     pregrasp_opening: float = 0.0  # PREGRASP_OPENING used: 0 = the grasp q, 1 = the open pose
-    closing_fingers: int = 0  # fingers the force-limited closing moved onto the object
+    closing_fingers: int = 0  # fingers the force-limited closing's first plan moved onto the object
     touching_fingers: int = 0  # fingers (thumb included) touching the object before the first push
     approach_displacement_m: float = 0.0  # object moved from where it was placed, pre-grasp -> grasp
     closing_displacement_m: float = 0.0  # ... up to the end of closing and settling (before any push)
@@ -166,6 +166,7 @@ class HandSimulator:
         for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
         self.jacobian_columns = self._movable_columns()
+        self.fingers = self._fingers()  # read once per setup: the closing plans use it 5 times
 
     def pairs_left_apart(self) -> list[tuple[str, str]]:
         """Link pairs (names) that never collide in the check because PyBullet sees them
@@ -281,7 +282,7 @@ class HandSimulator:
         candidates = [np.clip(q + (q_open - q) * a, lower, upper) for a in PREGRASP_OPENING]
         depth = [self._link_overlaps(qa, obj) for qa in candidates]  # per candidate: link -> deepest overlap (m)
         q_pre, widest = candidates[0].copy(), PREGRASP_OPENING[0]
-        for links, joints in self._fingers():
+        for links, joints in self.fingers:
             per = [max([d.get(link, 0.0) for link in links] + [0.0]) for d in depth]
             k = next((k for k, v in enumerate(per) if v <= PREGRASP_MAX_OVERLAP_M), None)
             if k is not None:
@@ -350,13 +351,14 @@ class HandSimulator:
         finger's nearest point moves along the line to the object, its target the gap plus
         CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the hand's
         contact force (squeeze.contact_force_n) on that point. Other fingers hold q_now at full
-        effort. Returns targets, caps and the number of closing fingers."""
+        effort. previous: the last plan's (targets, caps), whose entries a finger already touching
+        the object keeps. Returns targets, caps and the number of closing fingers."""
         c = self.client
         force = self.hand.spec.squeeze.contact_force_n
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
         near = p.getClosestPoints(self.body, obj, CLOSING_REACH_M, physicsClientId=c)
         closing = 0
-        for links, joints in self._fingers():
+        for links, joints in self.fingers:
             mine = [cp for cp in near if cp[3] in links]
             if not mine or not joints:
                 continue
@@ -438,11 +440,11 @@ class HandSimulator:
         phase[0] = "closing"
         if closing == "force":
             ramp = 10 // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
-            plan_now = None
+            last_plan = None  # (targets, caps): what the touching fingers keep
             for plan in range(CLOSING_PLANS):
                 q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
-                targets, caps, fingers = self._closing(obj, q_now, lower, upper, plan_now)
-                plan_now = (targets, caps)
+                targets, caps, fingers = self._closing(obj, q_now, lower, upper, last_plan)
+                last_plan = (targets, caps)
                 if plan == 0:
                     res.closing_fingers = fingers
                 for k in range(1, ramp + 1):
@@ -460,7 +462,7 @@ class HandSimulator:
         contacts = p.getContactPoints(self.body, obj, physicsClientId=c)
         res.contacts = len(contacts)
         touched = {cp[3] for cp in contacts}
-        res.touching_fingers = sum(1 for links, _ in self._fingers() if touched & set(links))
+        res.touching_fingers = sum(1 for links, _ in self.fingers if touched & set(links))
         res.penetration_m = max([-cp[8] for cp in contacts] + [0.0])
         for d in DIRECTIONS:
             if res.max_contact_force_n > proto.max_contact_force_n:
