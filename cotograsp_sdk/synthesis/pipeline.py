@@ -235,7 +235,9 @@ class GraspSynthesizer:
         N = np.stack(list(normals.values()))
         return is_force_closure(contact_wrenches(P, N, np.zeros(3), float(obj.extents.max()) / 2))
 
-    def _optimise(self, accepted, topo, geo, obj, stats) -> list[dict]:
+    def _optimise(self, accepted, topo, geo, obj, stats) -> list[GraspRecord]:
+        """Optimise the accepted candidates in one batch (every start; per candidate the start of
+        lowest energy is kept). Returns their records, final check filled in."""
         hand, opt = self.hand, self.options
         t = time.perf_counter()
         energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration)
@@ -256,46 +258,52 @@ class GraspSynthesizer:
         q_squeeze = self._squeeze(q_best, torch.linalg.inv(T_best), geo, active)
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
-        out = []
-        for b, a in enumerate(accepted):
-            T_b = T_best[b].double().numpy()  # T_palm_objectcentred after refinement
-            rec, pen, phys_pen, imbalance, closure = self._recognise(q_best[b], T_b, geo, float(obj.extents.max()) / 2)
-            T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
-            approach = np.eye(4)
-            approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
-            engine_pen, engine_self = self._engine_overlaps(q_best[b].numpy(), T_b, geo)
-            wrong = topo.id not in rec.tied
-            penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
-            overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
-            final_ok = not (wrong or penetrating or overlapping)
-            if not final_ok:
-                stats.refused(wrong, penetrating, overlapping)
-            out.append(GraspRecord(
-                requested_topology=topo.id,
-                T_palm_objectfile=T_file.tolist(),
-                joints=hand.model.joint_dict(q_best[b].numpy()),
-                squeezed_joints=hand.model.joint_dict(q_squeeze[b].numpy()),
-                pregrasp_joints=hand.model.joint_dict(hand.model.pose("open").numpy()),
-                # The palm backed off along its normal: objects appear shifted along +palm_direction.
-                T_palm_objectfile_approach=(approach @ T_file).tolist(),
-                pose_refinement_m=float(np.linalg.norm(T_b[:3, 3] - a["T_palm_objectcentred"][:3, 3])),
-                energy={k: float(v[b]) for k, v in best_terms.items()},
-                energy_total=float(energy.total({k: v[b:b + 1] for k, v in best_terms.items()})),
-                start=opt.starts[int(best[b])],
-                optimiser_iterations=iters,
-                checks=Checks(label_check=a["label_check"], force_closure=a["force_closure"], final_check=bool(final_ok)),
-                predicted_zones=a["predicted_zones"],
-                resamples=a["resamples"],
-                recognition=RecognitionRecord(**rec.to_dict()),
-                max_penetration_mm=round(pen * 1000, 3),
-                physics_penetration_mm=round(phys_pen * 1000, 3),
-                engine_penetration_mm=round(engine_pen * 1000, 3),
-                engine_self_overlap_mm=round(engine_self * 1000, 3),
-                contact_imbalance=round(imbalance, 4),
-                contact_closure=round(closure, 5),
-            ))
+        out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
+                            q_squeeze[b], opt.starts[int(best[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
+
+    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, q_squeeze, start, iterations, stats) -> GraspRecord:
+        """The final check of one optimised grasp (joints q (D,), T = T_palm_objectcentred (4, 4),
+        its energy terms (1,) each) and its record."""
+        hand = self.hand
+        T_b = T.double().numpy()  # T_palm_objectcentred after refinement
+        rec, pen, phys_pen, imbalance, closure = self._recognise(q, T_b, geo, float(obj.extents.max()) / 2)
+        T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
+        approach = np.eye(4)
+        approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
+        engine_pen, engine_self = self._engine_overlaps(q.numpy(), T_b, geo)
+        wrong = topo.id not in rec.tied
+        penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
+        overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
+        final_ok = not (wrong or penetrating or overlapping)
+        if not final_ok:
+            stats.refused(wrong, penetrating, overlapping)
+        return GraspRecord(
+            requested_topology=topo.id,
+            T_palm_objectfile=T_file.tolist(),
+            joints=hand.model.joint_dict(q.numpy()),
+            squeezed_joints=hand.model.joint_dict(q_squeeze.numpy()),
+            pregrasp_joints=hand.model.joint_dict(hand.model.pose("open").numpy()),
+            # The palm backed off along its normal: objects appear shifted along +palm_direction.
+            T_palm_objectfile_approach=(approach @ T_file).tolist(),
+            pose_refinement_m=float(np.linalg.norm(T_b[:3, 3] - candidate["T_palm_objectcentred"][:3, 3])),
+            energy={k: float(v[0]) for k, v in terms.items()},
+            energy_total=float(energy.total(terms)),
+            start=start,
+            optimiser_iterations=iterations,
+            checks=Checks(label_check=candidate["label_check"], force_closure=candidate["force_closure"],
+                          final_check=bool(final_ok)),
+            predicted_zones=candidate["predicted_zones"],
+            resamples=candidate["resamples"],
+            recognition=RecognitionRecord(**rec.to_dict()),
+            max_penetration_mm=round(pen * 1000, 3),
+            physics_penetration_mm=round(phys_pen * 1000, 3),
+            engine_penetration_mm=round(engine_pen * 1000, 3),
+            engine_self_overlap_mm=round(engine_self * 1000, 3),
+            contact_imbalance=round(imbalance, 4),
+            contact_closure=round(closure, 5),
+        )
 
     def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
         if self._probe is None:  # one PyBullet client per synthesiser, made on first use
