@@ -313,6 +313,14 @@ class ObjectGeometry:
         return (torch.tensor(np.concatenate(planes), dtype=torch.float32),
                 torch.cat([torch.full((len(p),), i, dtype=torch.long) for i, p in enumerate(planes)]))
 
+    @cached_property
+    def _parts_hull(self) -> Tensor | None:
+        """(F, 4) facet planes of the hull of every convex part's vertices (None for one part,
+        which is its own hull): no part can contain a point outside it."""
+        parts = self._convex_parts
+        hull = _facet_planes(np.concatenate([v for v, _ in parts])) if len(parts) > 1 else None
+        return torch.tensor(hull, dtype=torch.float32) if hull is not None else None
+
     def physics_penetration(self, points: Tensor) -> Tensor:
         """(..., 3) object-frame points -> depth (...) metres inside the convex parts the physics
         engine collides with (0 outside); differentiable. Differs from the mesh SDF where the
@@ -321,11 +329,23 @@ class ObjectGeometry:
         flat = points.reshape(-1, 3)
         if len(planes) == 0:
             return torch.zeros(points.shape[:-1])
-        d = flat @ planes[:, :3].T + planes[:, 3]  # (P, F_total) signed distance to each facet plane
-        n_parts = int(part.max()) + 1
-        worst = torch.full((len(flat), n_parts), -float("inf")).scatter_reduce(
-            1, part.expand(len(flat), -1), d, reduce="amax")  # (P, parts): inside a part iff < 0
-        return torch.relu(-worst).amax(1).view(points.shape[:-1])
+        # Only points inside the parts' hull (a few of a grasp's 2,048 hand points, a fraction of
+        # the depth grid's nodes) are tested against every facet: the same values, 3-50x faster.
+        hull = self._parts_hull
+        if hull is None:
+            idx = torch.arange(len(flat))
+        else:
+            with torch.no_grad():
+                idx = torch.nonzero(torch.cat([((c @ hull[:, :3].T + hull[:, 3]) <= HULL_TOLERANCE_M).all(1)
+                                               for c in flat.split(DEPTH_GRID_CHUNK)])).squeeze(1)
+        depth = torch.zeros(len(flat), dtype=flat.dtype)
+        if len(idx):
+            d = flat[idx] @ planes[:, :3].T + planes[:, 3]  # (P, F_total) signed distance to each facet plane
+            n_parts = int(part.max()) + 1
+            worst = torch.full((len(idx), n_parts), -float("inf")).scatter_reduce(
+                1, part.expand(len(idx), -1), d, reduce="amax")  # (P, parts): inside a part iff < 0
+            depth = depth.index_put((idx,), torch.relu(-worst).amax(1))
+        return depth.view(points.shape[:-1])
 
     @cached_property
     def physics_depth_grid(self) -> SDFGrid:
@@ -335,21 +355,8 @@ class ObjectGeometry:
             R = self.resolution
             axes = [self.sdf.origin[i] + self.sdf.spacing * torch.arange(R) for i in range(3)]
             nodes = torch.stack(torch.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-            # Outside the hull of every part's vertices no part can contain a node: depth 0 there,
-            # and only the nodes inside (a fraction of the padded grid) are tested against every
-            # facet (same values, 3-5x less work on the dev meshes).
-            inside = torch.ones(len(nodes), dtype=torch.bool)
-            parts = self._convex_parts
-            hull = _facet_planes(np.concatenate([v for v, _ in parts])) if len(parts) > 1 else None  # one part: its own test
-            if hull is not None:
-                h = torch.tensor(hull, dtype=torch.float32)
-                inside = torch.cat([((c @ h[:, :3].T + h[:, 3]) <= HULL_TOLERANCE_M).all(1)
-                                    for c in nodes.split(DEPTH_GRID_CHUNK)])
-            values = torch.zeros(len(nodes))
             with torch.no_grad():
-                idx = torch.nonzero(inside).squeeze(1)
-                if len(idx):
-                    values[idx] = torch.cat([self.physics_penetration(c) for c in nodes[idx].split(DEPTH_GRID_CHUNK)])
+                values = torch.cat([self.physics_penetration(c) for c in nodes.split(DEPTH_GRID_CHUNK)])
             return {"values": values.view(R, R, R).numpy()}
 
         return SDFGrid(torch.from_numpy(self._cached_arrays("physics_depth", build)["values"]), self.sdf.origin,
