@@ -82,6 +82,25 @@ def test_new_refuses_to_overwrite_and_explains_a_urdf_without_fingers(capsys, ho
     assert code != 0 and "URDF not found" in err
 
 
+def test_new_keeps_a_proposal_that_does_not_validate_and_says_what_to_edit(capsys, home, tmp_path):
+    """The Allegro URDF with every joint's range cut to 0..0.01 rad: a YAML can be proposed, but
+    its fingers cannot curl, so validation fails: exit 1, the YAML kept for the user to edit,
+    and the validator's `file:line key message` in the output."""
+    import re
+
+    urdf = _urdf_copy("allegro", tmp_path / "hand")
+    text = open(urdf).read()
+    stiff = re.sub(r'<limit([^>]*?)lower="[^"]*"([^>]*?)upper="[^"]*"', r'<limit\1lower="0.0"\2upper="0.01"', text)
+    assert stiff.count('upper="0.01"') == 16
+    open(urdf, "w").write(stiff)
+    code, out, err = run_cli(capsys, "embodiment", "new", str(urdf), "--name", "stiff", "--no-render")
+    yaml_path = tmp_path / "hand" / "embodiment.yaml"
+    assert code == 1 and "wrote" in out
+    assert "does not validate yet" in err and f"{yaml_path}:" in err and "palm_direction" in err and "need > 3 mm" in err
+    assert yaml.safe_load(yaml_path.read_text())["name"] == "stiff"
+    assert not yaml_path.with_suffix(".zones.png").exists()
+
+
 def _star_urdf(path, branches: int, with_geometry: int | None = None, lower: float = 0.0) -> None:
     """A palm box with `branches` one-joint fingers (limits lower..1.5 rad); only the first
     `with_geometry` have shapes."""
