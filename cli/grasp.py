@@ -19,7 +19,7 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "whole_surface_penetration": "--whole-surface-penetration",
-            "rank_by_closure": "--closure-ranking"}
+            "rank_by_closure": "--closure-ranking", "opposition_poses": "--opposition-poses"}
 
 
 def register(sub) -> None:

@@ -68,6 +68,36 @@ def test_palm_free_pose_respects_the_yaml_constraints(hand_name, ball):
 
 
 @pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
+def test_opposition_pose_puts_the_object_between_the_fingers(hand_name, ball):
+    from cotograsp_sdk.synthesis.pose_sampling import OPPOSITION_TOLERANCE_M
+
+    hand = load_hand(hand_name)
+    obj, geo = ball
+    sampler = PoseSampler(hand, seed=0, opposition=True)
+    surface = geo.surface_samples(1000)[0].numpy()
+    m3 = frozenset(hand.topology("M3").zones)  # index pad and thumb: two parts
+    assert sampler.part_centres(m3).shape == (2000, 2, 3)  # per drawn configuration: index, thumb
+    for _ in range(3):
+        T, q = sampler.sample_with_configuration(m3, None, None, surface)
+        # The object's centre is the mean of the index and thumb zone centres at the
+        # configuration the pose was made from (forward kinematics of the returned joints) ...
+        H = hand.handprint.at(hand.model, torch.as_tensor(q, dtype=torch.float32)[None], normals=False)[0].detach().numpy()
+        zone = hand.handprint.zone.numpy()
+        drawn = np.stack([H[np.isin(zone, [10, 11])].mean(0), H[zone == 22].mean(0)])
+        np.testing.assert_allclose(drawn.mean(0), T[:3, 3], atol=1e-5)
+        # ... and both lie on the ball's surface (radius 3 cm): with the centre between them,
+        # on opposite sides of it.
+        local = (drawn - T[:3, 3]) @ T[:3, :3]
+        assert np.all(np.abs(np.linalg.norm(local, axis=1) - 0.03) < OPPOSITION_TOLERANCE_M + 0.002)
+        placed = surface @ T[:3, :3].T + T[:3, 3]
+        assert np.linalg.norm(placed[:, None] - sampler.palm_points[None], axis=-1).min() >= hand.spec.pose_sampling.palm_clearance_m
+    # Zones on one finger only have nothing to oppose: the paper's placement is used.
+    assert sampler.part_centres(frozenset({10, 11})).shape[1] == 1
+    T, q = sampler.sample_with_configuration(frozenset({10, 11}), None, None, surface)
+    assert q is None and np.any(np.all(np.abs(sampler.sub_workspace(frozenset({10, 11})) - T[:3, 3]) < 1e-9, axis=1))
+
+
+@pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
 def test_palm_pose_faces_the_object(hand_name, ball):
     hand = load_hand(hand_name)
     obj, geo = ball
@@ -146,6 +176,42 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
         assert g.checks.final_check and "M12" in g.recognition.tied
         worst = max(g.max_penetration_mm, g.physics_penetration_mm, g.engine_penetration_mm)
         assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000
+
+
+def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):
+    """With opposition_poses, every candidate is optimised from the named starts and from the
+    configuration its pose was drawn with (its index and thumb on the object)."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis import pipeline
+
+    hand = load_hand("allegro")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    synth = pipeline.GraspSynthesizer(hand, options=pipeline.SynthesisOptions(opposition_poses=True))
+    seen = []
+    original = pipeline.GraspEnergy.optimise
+
+    def spy(self, q0, *args, **kwargs):
+        seen.append(q0.clone())
+        return original(self, q0, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline.GraspEnergy, "optimise", spy)
+    drawn = []
+    sample = synth._candidates
+
+    def candidates(*args, **kwargs):
+        accepted, left = sample(*args, **kwargs)
+        drawn.append(torch.stack([torch.as_tensor(a["q_drawn"], dtype=torch.float32) for a in accepted]))
+        return accepted, left
+
+    monkeypatch.setattr(synth, "_candidates", candidates)
+    result = synth.run(obj, "M3", num=1, seed=0)
+    assert result.grasps and len(seen) == len(drawn) >= 1
+    for q0, q_drawn in zip(seen, drawn):
+        B = len(q_drawn)
+        assert q0.shape == (3 * B, hand.model.dof)  # canonical, open, drawn
+        assert torch.equal(q0[:B], hand.model.pose("canonical").expand(B, -1))
+        assert torch.equal(q0[2 * B:], q_drawn)
+    assert all(g.start in ("canonical", "open", "drawn") for g in result.grasps)
 
 
 def test_same_seed_same_grasps_whatever_ran_before():

@@ -32,6 +32,9 @@ class SynthesisOptions(BaseModel):
     whole_surface_penetration: bool = Field(False, description="E_pen over every link's whole surface, not only the "
                                                                "handprint's grasping side: far fewer grasps refused for "
                                                                "penetration, but fewer hold (docs/results.md), so off")
+    opposition_poses: bool = Field(False, description="palm-free topologies on two or more fingers: place the "
+                                                      "object between those fingers' zones and start the optimiser "
+                                                      "from that configuration too (synthesis/pose_sampling.py)")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -51,6 +54,7 @@ ABLATIONS: dict[str, dict] = {
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
     "whole-surface-penetration": {"whole_surface_penetration": True},
+    "opposition-poses": {"opposition_poses": True},
 }
 
 

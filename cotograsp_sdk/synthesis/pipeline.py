@@ -130,7 +130,7 @@ class GraspSynthesizer:
         hp, hf = hull.sample(HULL_SAMPLES, return_index=True, seed=seed)  # seeded: same seed, same grasps
         hull_n = hull.face_normals[hf]
         if self._sampler is None:  # its per-topology sub-workspaces are reused across runs
-            self._sampler = PoseSampler(hand, seed)
+            self._sampler = PoseSampler(hand, seed, opposition=opt.opposition_poses)
         sampler = self._sampler
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
@@ -174,7 +174,7 @@ class GraspSynthesizer:
         while len(accepted) < want and attempts_left > 0:
             attempts_left -= 1
             t = time.perf_counter()
-            T_po = sampler.sample(frozenset(topo.zones), hp, hull_n, cloud_p.numpy())
+            T_po, q_drawn = sampler.sample_with_configuration(frozenset(topo.zones), hp, hull_n, cloud_p.numpy())
             stats.poses += 1
             R, tr = torch.tensor(T_po[:3, :3], dtype=torch.float32), torch.tensor(T_po[:3, 3], dtype=torch.float32)
             pts, nrm = cloud_p @ R.T + tr, cloud_n @ R.T
@@ -207,7 +207,7 @@ class GraspSynthesizer:
                 stats.timings_s["force_closure"] += time.perf_counter() - t
                 if (opt.force_closure and not fc) or not targets:
                     continue
-                accepted.append({"T_palm_objectcentred": T_po, "targets": targets, "resamples": s,
+                accepted.append({"T_palm_objectcentred": T_po, "q_drawn": q_drawn, "targets": targets, "resamples": s,
                                  "label_check": bool(ok), "force_closure": fc, "predicted_zones": sorted(zones)})
                 break
         return accepted, attempts_left
@@ -241,13 +241,19 @@ class GraspSynthesizer:
         hand, opt = self.hand, self.options
         t = time.perf_counter()
         energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration)
-        S = len(opt.starts)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])
         active = torch.zeros(B, NUM_CLASSES, dtype=torch.bool)
         active[:, sorted(topo.zones)] = True
         q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in opt.starts])  # starts stacked along the batch
+        starts = list(opt.starts)
+        # An opposition pose's own configuration is one more start: its parts touch the object.
+        if any(a["q_drawn"] is not None for a in accepted):
+            drawn = torch.stack([torch.as_tensor(a["q_drawn"], dtype=torch.float32) if a["q_drawn"] is not None
+                                 else hand.model.pose(opt.starts[0]) for a in accepted])
+            q0, starts = torch.cat([q0, drawn]), starts + ["drawn"]
+        S = len(starts)
         q, T_refined, terms, iters = energy.optimise(q0, T_po.repeat(S, 1, 1), targets.repeat(S), active.repeat(S, 1),
                                                      refine_pose=opt.refine_pose)
         total = energy.total(terms).view(S, B)
@@ -259,7 +265,7 @@ class GraspSynthesizer:
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
-                            q_squeeze[b], opt.starts[int(best[b])], iters, stats) for b, a in enumerate(accepted)]
+                            q_squeeze[b], starts[int(best[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
 

@@ -10,6 +10,12 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
   sub-workspace (its zones' handprint points over random configurations), truncated by the
   workspace radius around the hand's workspace centre, a half-space in front of the palm,
   and a minimum height; the object must clear the straight-pose palm by palm_clearance_m.
+- Opposition poses (palm-free topologies whose zones lie on two or more hand parts, e.g. M3:
+  index and thumb; the `opposition_poses` option): one of the sub-workspace's configurations is
+  drawn, the object's centre goes to the mean of its parts' zone centres, and a random rotation
+  is kept when every part's centre then lies within OPPOSITION_TOLERANCE_M of the object's
+  surface. The object sits between the parts, which can press on it from opposite sides, as
+  the closing does (one force per part). Not in the paper: docs/method.md departures.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 import torch
 
-from cotograsp_sdk.zones import PALM_ZONE_IDS
+from cotograsp_sdk.zones import PALM_ZONE_IDS, ZONES
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import sample_collision_free
@@ -37,6 +43,9 @@ SUB_WORKSPACE_VOXEL_M = 0.005
 PALM_STANDOFF_M = 0.002
 #: Rejection-sampling tries per palm-free pose before giving up.
 MAX_PLACEMENT_TRIES = 200
+#: Opposition poses: how far (metres) each part's zone centre may lie from the placed object's
+#: surface, either side: about a fingertip pad's half-width, so every part starts at the surface.
+OPPOSITION_TOLERANCE_M = 0.01
 
 
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
@@ -47,10 +56,14 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
 
 
 class PoseSampler:
-    def __init__(self, hand: Hand, seed: int = 0):
+    def __init__(self, hand: Hand, seed: int = 0, opposition: bool = False):
+        """opposition: palm-free poses by opposition (module docstring)."""
         self.hand = hand
         self.rng = np.random.default_rng(seed)
+        self.opposition = opposition
         self._sub: dict[frozenset, np.ndarray] = {}
+        self._parts: dict[frozenset, np.ndarray] = {}
+        self._configs: dict[frozenset, np.ndarray] = {}
         hp = hand.handprint
         H = hp.at(hand.model, hand.model.pose("straight")[None])[0].detach()
         palm = torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
@@ -63,30 +76,61 @@ class PoseSampler:
         self.rng = np.random.default_rng(seed)
 
     def sub_workspace(self, zones: frozenset[int]) -> np.ndarray:
+        """(V, 3) palm frame: the voxelised handprint points of `zones` over the drawn
+        configurations, truncated by the YAML's pose_sampling bounds."""
         if zones not in self._sub:
-            ps = self.hand.spec.pose_sampling
-            # Its own generator per zone set (seeded by the set's bitmask): the sub-workspace of a
-            # topology must not depend on which topologies this sampler served before (a bench
-            # worker's order of units), or the same seed gives other grasps.
-            gen = torch.Generator().manual_seed(sum(1 << z for z in zones))
-            q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, gen)
-            with torch.no_grad():
-                H = self.hand.handprint.at(self.hand.model, q, normals=False)
-            mask = torch.isin(self.hand.handprint.zone, torch.tensor(sorted(zones)))
-            pts = voxel_downsample(H[:, mask].reshape(-1, 3), SUB_WORKSPACE_VOXEL_M).numpy()
-            centre = np.asarray(ps.workspace_centre_m)
-            keep = (np.linalg.norm(pts - centre, axis=1) < ps.radius_m) \
-                & ((pts - self.palm_centre) @ self.palm_dir > 0) & (pts @ np.asarray(ps.finger_direction) >= ps.min_height_m)
-            self._sub[zones] = pts[keep]
+            self._draw(zones)
         return self._sub[zones]
+
+    def part_centres(self, zones: frozenset[int]) -> np.ndarray:
+        """(C, P, 3) palm frame: per drawn configuration, the centre of each hand part's
+        handprint points of `zones` (parts: each finger, the palm; taxonomy order)."""
+        if zones not in self._parts:
+            self._draw(zones)
+        return self._parts[zones]
+
+    def _draw(self, zones: frozenset[int]) -> None:
+        # Its own generator per zone set (seeded by the set's bitmask): the sub-workspace of a
+        # topology must not depend on which topologies this sampler served before (a bench
+        # worker's order of units), or the same seed gives other grasps.
+        gen = torch.Generator().manual_seed(sum(1 << z for z in zones))
+        q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, gen)
+        with torch.no_grad():
+            H = self.hand.handprint.at(self.hand.model, q, normals=False)  # (C, N, 3)
+        zone = self.hand.handprint.zone
+        mask = torch.isin(zone, torch.tensor(sorted(zones)))
+        pts = voxel_downsample(H[:, mask].reshape(-1, 3), SUB_WORKSPACE_VOXEL_M).numpy()
+        self._sub[zones] = pts[self._in_bounds(pts)]
+        parts = sorted({ZONES[int(z)][1] for z in torch.unique(zone[mask])})
+        part = np.array([ZONES[int(z)][1] for z in zone])
+        self._configs[zones] = q.numpy()
+        self._parts[zones] = np.stack([H[:, torch.from_numpy((part == p)) & mask].mean(1).numpy() for p in parts], axis=1)
+
+    def _in_bounds(self, pts: np.ndarray) -> np.ndarray:
+        """(V,) bool: palm-frame points inside the YAML's workspace ball, in front of the palm
+        and above the minimum height."""
+        ps = self.hand.spec.pose_sampling
+        centre = np.asarray(ps.workspace_centre_m)
+        return (np.linalg.norm(pts - centre, axis=1) < ps.radius_m) \
+            & ((pts - self.palm_centre) @ self.palm_dir > 0) & (pts @ np.asarray(ps.finger_direction) >= ps.min_height_m)
 
     def sample(self, zones: frozenset[int], hull_points: np.ndarray, hull_normals: np.ndarray,
                surface: np.ndarray) -> np.ndarray:
         """One T_palm_object. hull_points/normals: samples of the convex hull (object frame);
         surface: (P, 3) object surface samples for the clearance test."""
+        return self.sample_with_configuration(zones, hull_points, hull_normals, surface)[0]
+
+    def sample_with_configuration(self, zones: frozenset[int], hull_points: np.ndarray, hull_normals: np.ndarray,
+                                  surface: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """As `sample`, with the (D,) joint configuration (radians) an opposition pose was made
+        from, or None for the other poses."""
         if zones & PALM_ZONE_IDS:
-            return self._palm_pose(hull_points, hull_normals, zones & PALM_ZONE_IDS)
-        return self._free_pose(zones, surface)
+            return self._palm_pose(hull_points, hull_normals, zones & PALM_ZONE_IDS), None
+        if self.opposition and self.part_centres(zones).shape[1] >= 2:
+            found = self._opposition_pose(zones, surface)
+            if found is not None:
+                return found
+        return self._free_pose(zones, surface), None
 
     def palm_contact_centre(self, palm_zones: frozenset[int]) -> np.ndarray:
         """(3,) palm frame: where a palm topology's palm touches the object, the centre of its
@@ -107,6 +151,29 @@ class PoseSampler:
         T_object_palm = np.eye(4)
         T_object_palm[:3, :3], T_object_palm[:3, 3] = R_op, t_op
         return np.linalg.inv(T_object_palm)
+
+    def _opposition_pose(self, zones: frozenset[int], surface: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """One opposition pose (module docstring) and the configuration it was made from, or None
+        when MAX_PLACEMENT_TRIES found none."""
+        from scipy.spatial import cKDTree
+
+        centres = self.part_centres(zones)
+        surface_tree, palm_tree = cKDTree(surface), None
+        clearance = self.hand.spec.pose_sampling.palm_clearance_m
+        for _ in range(MAX_PLACEMENT_TRIES):
+            i = self.rng.integers(len(centres))
+            c = centres[i]  # (P, 3) palm frame
+            R, t = random_rotation(self.rng), c.mean(0)
+            if not self._in_bounds(t[None])[0]:
+                continue
+            if surface_tree.query((c - t) @ R)[0].max() > OPPOSITION_TOLERANCE_M:  # part centres, object frame
+                continue
+            palm_tree = palm_tree or cKDTree(self.palm_points)
+            if palm_tree.query(surface @ R.T + t)[0].min() >= clearance:
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = R, t
+                return T, self._configs[zones][i]
+        return None
 
     def _free_pose(self, zones: frozenset[int], surface: np.ndarray) -> np.ndarray:
         sub = self.sub_workspace(zones)
