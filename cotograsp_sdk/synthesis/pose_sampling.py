@@ -15,7 +15,8 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
   drawn, the object's centre goes to the mean of its parts' zone centres, and a random rotation
   is kept when every part's centre then lies within OPPOSITION_TOLERANCE_M of the object's
   surface. The object sits between the parts, which can press on it from opposite sides, as
-  the closing does (one force per part). Not in the paper: docs/method.md departures.
+  the closing does (one force per part); the pipeline also starts the optimiser from that
+  configuration. Not in the paper, and off by default (docs/architecture.md, departures).
 """
 
 from __future__ import annotations
@@ -104,7 +105,7 @@ class PoseSampler:
         parts = sorted({ZONES[int(z)][1] for z in torch.unique(zone[mask])})
         part = np.array([ZONES[int(z)][1] for z in zone])
         self._configs[zones] = q.numpy()
-        self._parts[zones] = np.stack([H[:, torch.from_numpy((part == p)) & mask].mean(1).numpy() for p in parts], axis=1)
+        self._parts[zones] = np.stack([H[:, torch.from_numpy(part == p) & mask].mean(1).numpy() for p in parts], axis=1)
 
     def _in_bounds(self, pts: np.ndarray) -> np.ndarray:
         """(V,) bool: palm-frame points inside the YAML's workspace ball, in front of the palm
@@ -158,7 +159,7 @@ class PoseSampler:
         from scipy.spatial import cKDTree
 
         centres = self.part_centres(zones)
-        surface_tree, palm_tree = cKDTree(surface), None
+        surface_tree, palm_tree = cKDTree(surface), cKDTree(self.palm_points)
         clearance = self.hand.spec.pose_sampling.palm_clearance_m
         for _ in range(MAX_PLACEMENT_TRIES):
             i = self.rng.integers(len(centres))
@@ -168,7 +169,6 @@ class PoseSampler:
                 continue
             if surface_tree.query((c - t) @ R)[0].max() > OPPOSITION_TOLERANCE_M:  # part centres, object frame
                 continue
-            palm_tree = palm_tree or cKDTree(self.palm_points)
             if palm_tree.query(surface @ R.T + t)[0].min() >= clearance:
                 T = np.eye(4)
                 T[:3, :3], T[:3, 3] = R, t
