@@ -4,6 +4,7 @@ the same hand with the ball out of reach does not, and the protocol's gates appl
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -197,3 +198,32 @@ def test_a_traced_run_has_the_same_outcome_and_records_every_phase(tripod):
     settled = next(f for f in frames if f.phase == "push +x").object_position
     moved = max(np.linalg.norm(np.subtract(f.object_position, settled)) for f in frames if f.phase.startswith("push"))
     assert moved == pytest.approx(max(traced.displacement_m.values()), abs=0.005)
+
+
+def _fixture_grasp(name: str):
+    from cotograsp_sdk.objects.sets import local_path
+    from cotograsp_sdk.record import parse_records
+
+    path = Path(__file__).parent / "fixtures" / "grasps" / f"{name}.json"
+    data = json.loads(path.read_text())
+    u = data["unit"]
+    obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
+    return obj, ObjectGeometry(obj), parse_records(data["grasps"], path)[0]
+
+
+def test_an_outcome_does_not_depend_on_what_the_simulator_ran_before():
+    """A bench worker simulates units in no fixed order with one HandSimulator: a grasp's
+    outcome must be the same first, or after other grasps (a reused PyBullet client changed
+    this Shadow mug grasp's +x displacement from 6.0 to 6.7 cm)."""
+    from cotograsp_sdk.physics.simulate import simulate_record
+
+    hand, strict = load_hand("shadow"), protocol("strict")
+    mug, cube = _fixture_grasp("shadow_mug_M4"), _fixture_grasp("shadow_toy_cube_M4")
+    sim = HandSimulator(hand)
+    first = simulate_record(sim, *mug, strict)
+    simulate_record(sim, *cube, strict)
+    sim.static_overlaps(mug[2].q(hand), mug[2].T_palm_objectcentred(mug[0]), mug[1])
+    again = simulate_record(sim, *mug, strict)
+    fresh = simulate_record(HandSimulator(hand), *mug, strict)
+    drop = {"wall_s"}
+    assert first.model_dump(exclude=drop) == again.model_dump(exclude=drop) == fresh.model_dump(exclude=drop)

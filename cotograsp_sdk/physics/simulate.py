@@ -70,6 +70,12 @@ CLOSING_PRESS_M = 0.005
 #: pushed pinched objects out). On the iteration grasps, 5 plans instead of 1 held Allegro
 #: 52 -> 62 of 88 under strict, 76 -> 83 under cotograsp; Shadow 11 -> 13 of 67 and 46 -> 52.
 CLOSING_PLANS = 5
+#: Joint targets move in this many equal stages over close_s (the approach, and the closing
+#: plans together), so that no finger is driven at a step change; the closing plans share
+#: them, so CLOSING_PLANS must divide it.
+RAMP_STAGES = 10
+if RAMP_STAGES % CLOSING_PLANS:
+    raise ValueError(f"CLOSING_PLANS = {CLOSING_PLANS} must divide RAMP_STAGES = {RAMP_STAGES}")
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
 MIN_CLOSING_TORQUE_NM = 0.05
@@ -114,17 +120,26 @@ class SimResult:
 
 
 class HandSimulator:
-    """One PyBullet client with one hand loaded; simulate many grasps with it."""
+    """One hand to simulate many grasps with. Every `run` gets a new PyBullet client, so that
+    its outcome depends on the grasp alone, not on what ran before: a reused client (even
+    after resetSimulation) carries engine state from earlier runs, and that changed 3 of 48
+    baseline outcomes depending on which units a bench worker had simulated before."""
 
     def __init__(self, hand: Hand):
         self.hand = hand
         self.client = p.connect(p.DIRECT)
         self.body = None
         self._probe_objects: dict[str, int] | None = None  # static_overlaps' scene: convex-parts file -> body
-        self.rest_overlaps: list[tuple[str, str]] | None = None  # found at the first setup: they depend on the hand only
+        self.rest_overlaps: list[tuple[str, str]] | None = None  # they depend on the hand only: found once
 
     def close(self) -> None:
         p.disconnect(self.client)
+
+    def _new_client(self) -> None:
+        """Replace the PyBullet client with a new, empty one (about 1 ms)."""
+        p.disconnect(self.client)
+        self.client = p.connect(p.DIRECT)
+        self._probe_objects = None
 
     def _setup(self, proto: Protocol) -> None:
         c = self.client
@@ -158,6 +173,11 @@ class HandSimulator:
                 p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         if self.rest_overlaps is None:
             self.rest_overlaps = self._rest_overlaps()
+            # That ran collision detection in this client, which a later run's client would
+            # not have: set the scene up again in a new one.
+            self._new_client()
+            self._setup(proto)
+            return
         for a, b in self.rest_overlaps:
             p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         for i in range(-1, p.getNumJoints(self.body, physicsClientId=c)):
@@ -231,10 +251,10 @@ class HandSimulator:
         no dynamics. Surface samples miss a finger that passes through a thin wall (a mug's
         handle) as a whole; the engine's convex-convex test does not, and overlapping links make
         the simulated hand explode. Keeps its own scene: do not mix with run()."""
-        c = self.client
         if self._probe_objects is None:
             self._setup(PROTOCOLS["cotograsp"])
             self._probe_objects = {}
+        c = self.client  # after _setup: the first one replaces the client
         key = str(geometry.convex_decomposition())
         if key not in self._probe_objects:
             col = p.createCollisionShape(p.GEOM_MESH, fileName=key, physicsClientId=c)
@@ -393,9 +413,9 @@ class HandSimulator:
         if initial_penetration_m > proto.max_initial_penetration_m:
             return SimResult(False, f"initial penetration {initial_penetration_m * 1000:.1f} mm > "
                                     f"{proto.max_initial_penetration_m * 1000:.0f} mm")
-        c = self.client
-        self._probe_objects = None  # resetSimulation below removes the static_overlaps scene
+        self._new_client()  # removes the static_overlaps scene too
         self._setup(proto)
+        c = self.client
         lower, upper = self.hand.model.lower.numpy(), self.hand.model.upper.numpy()
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geometry.convex_decomposition()), physicsClientId=c)
         obj = p.createMultiBody(proto.object_mass_kg, col, -1, T_palm_object[:3, 3], _quat(T_palm_object[:3, :3]), physicsClientId=c)
@@ -433,13 +453,14 @@ class HandSimulator:
         def moved_m() -> float:
             return float(np.linalg.norm(np.subtract(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0], placed)))
 
-        for k in range(1, 11):  # ramp the targets: pre-grasp -> grasp
-            self._set_targets(q_pre + (q - q_pre) * k / 10)
-            step(n_close // 10)
+        stage_steps = n_close // RAMP_STAGES
+        for k in range(1, RAMP_STAGES + 1):  # ramp the targets: pre-grasp -> grasp
+            self._set_targets(q_pre + (q - q_pre) * k / RAMP_STAGES)
+            step(stage_steps)
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
         if closing == "force":
-            ramp = 10 // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
+            ramp = RAMP_STAGES // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
             last_plan = None  # (targets, caps): what the touching fingers keep
             for plan in range(CLOSING_PLANS):
                 q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
@@ -449,11 +470,11 @@ class HandSimulator:
                     res.closing_fingers = fingers
                 for k in range(1, ramp + 1):
                     self._set_targets(q_now + (targets - q_now) * k / ramp, caps)
-                    step(n_close // 10)
+                    step(stage_steps)
         else:  # "squeeze": the record's squeezed joints at full effort (seed section J)
-            for k in range(1, 11):
-                self._set_targets(q + (q_squeeze - q) * k / 10)
-                step(n_close // 10)
+            for k in range(1, RAMP_STAGES + 1):
+                self._set_targets(q + (q_squeeze - q) * k / RAMP_STAGES)
+                step(stage_steps)
         phase[0] = "settling"
         step(int(proto.settle_s / dt))
         res.closing_displacement_m = moved_m()
