@@ -200,17 +200,20 @@ def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monke
 
     def candidates(*args, **kwargs):
         accepted, left = sample(*args, **kwargs)
-        drawn.append(torch.stack([torch.as_tensor(a["q_drawn"], dtype=torch.float32) for a in accepted]))
+        drawn.append((len(accepted), [torch.as_tensor(a["q_drawn"], dtype=torch.float32) for a in accepted
+                                      if a["q_drawn"] is not None]))
         return accepted, left
 
     monkeypatch.setattr(synth, "_candidates", candidates)
     result = synth.run(obj, "M3", num=1, seed=0)
     assert result.grasps and len(seen) == len(drawn) >= 1
-    for q0, q_drawn in zip(seen, drawn):
-        B = len(q_drawn)
-        assert q0.shape == (3 * B, hand.model.dof)  # canonical, open, drawn
+    assert any(q_drawn for _, q_drawn in drawn)
+    for q0, (B, q_drawn) in zip(seen, drawn):
+        # canonical and open for every candidate, then one row per drawn configuration
+        assert q0.shape == (2 * B + len(q_drawn), hand.model.dof)
         assert torch.equal(q0[:B], hand.model.pose("canonical").expand(B, -1))
-        assert torch.equal(q0[2 * B:], q_drawn)
+        if q_drawn:
+            assert torch.equal(q0[2 * B:], torch.stack(q_drawn))
     assert all(g.start in ("canonical", "open", "drawn") for g in result.grasps)
 
 
@@ -321,3 +324,18 @@ def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     assert PartContacts.of(points, zone, two, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
     same_finger = torch.tensor([10, 10, 10])  # one finger: one contact, never force closure
     assert PartContacts.of(points, same_finger, touching, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
+
+
+def test_unbalanced_grasps_are_kept_back_until_the_pose_budget_is_spent():
+    """defer_imbalance_above: a grasp above it is returned only once the pose budget is spent,
+    the best-balanced first; at 0 every grasp is above it, so the whole budget is searched."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, SynthesisOptions
+
+    hand = load_hand("allegro")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    plain = GraspSynthesizer(hand).run(obj, "M12", num=1, seed=0)
+    deferring = GraspSynthesizer(hand, options=SynthesisOptions(defer_imbalance_above=0.0, pose_budget=12))
+    result = deferring.run(obj, "M12", num=1, seed=0)
+    assert plain.stats.poses < 12 and result.stats.poses == 12  # kept looking for a balanced grasp
+    assert len(result.grasps) == 1 and result.grasps[0].contact_imbalance <= plain.grasps[0].contact_imbalance

@@ -58,8 +58,9 @@ class ContactTargets:
                 pts[b, k], zone[b, k], mask[b, k] = torch.as_tensor(v, dtype=torch.float32), z, True
         return ContactTargets(pts, zone, mask)
 
-    def repeat(self, n: int) -> "ContactTargets":
-        return ContactTargets(self.points.repeat(n, 1, 1), self.zone.repeat(n, 1), self.mask.repeat(n, 1))
+    def select(self, rows: Tensor) -> "ContactTargets":
+        """The targets of grasps `rows` (R,) long, in that order (a grasp may appear twice)."""
+        return ContactTargets(self.points[rows], self.zone[rows], self.mask[rows])
 
 
 def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Tensor:

@@ -135,6 +135,7 @@ class GraspSynthesizer:
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
         found: list[GraspRecord] = []
+        deferred: list[GraspRecord] = []  # passed, but above defer_imbalance_above
         attempts_left = num * opt.pose_budget
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
@@ -150,9 +151,11 @@ class GraspSynthesizer:
                 stats.final_checks += 1
                 stats.final_passed += g.checks.final_check
                 if (g.checks.final_check or not opt.final_check) and len(found) < num:
-                    found.append(g)
+                    unbalanced = opt.defer_imbalance_above is not None and g.contact_imbalance > opt.defer_imbalance_above
+                    (deferred if unbalanced else found).append(g)
             if progress is not None:
                 progress(len(found), num)
+        found += sorted(deferred, key=lambda g: g.contact_imbalance)[:num - len(found)]
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -246,26 +249,30 @@ class GraspSynthesizer:
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])
         active = torch.zeros(B, NUM_CLASSES, dtype=torch.bool)
         active[:, sorted(topo.zones)] = True
-        q0 = torch.cat([hand.model.pose(s)[None].expand(B, -1) for s in opt.starts])  # starts stacked along the batch
-        starts = list(opt.starts)
-        # An opposition pose's own configuration is one more start: its parts touch the object.
-        if any(a["q_drawn"] is not None for a in accepted):
-            drawn = torch.stack([torch.as_tensor(a["q_drawn"], dtype=torch.float32) if a["q_drawn"] is not None
-                                 else hand.model.pose(opt.starts[0]) for a in accepted])
-            q0, starts = torch.cat([q0, drawn]), starts + ["drawn"]
-        S = len(starts)
-        q, T_refined, terms, iters = energy.optimise(q0, T_po.repeat(S, 1, 1), targets.repeat(S), active.repeat(S, 1),
+        # The optimisation batch's rows: every candidate from each configured start, then an
+        # opposition pose's candidate once more from its own drawn configuration (its parts
+        # touch the object).
+        row_candidate = [b for _ in opt.starts for b in range(B)]
+        row_start = [s for s in opt.starts for _ in range(B)]
+        row_q0 = [hand.model.pose(s) for s in row_start]
+        for b, a in enumerate(accepted):
+            if a["q_drawn"] is not None:
+                row_candidate.append(b)
+                row_start.append("drawn")
+                row_q0.append(torch.as_tensor(a["q_drawn"], dtype=torch.float32))
+        rows = torch.tensor(row_candidate)
+        q, T_refined, terms, iters = energy.optimise(torch.stack(row_q0), T_po[rows], targets.select(rows), active[rows],
                                                      refine_pose=opt.refine_pose)
-        total = energy.total(terms).view(S, B)
-        best = total.argmin(0)
-        pick = best * B + torch.arange(B)
+        total = energy.total(terms)  # (R,)
+        # Per candidate its lowest-energy row (the first of equals, in row order).
+        pick = torch.stack([torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()] for b in range(B)])
         q_best, T_best = q[pick], T_refined[pick]
         best_terms = {k: v[pick] for k, v in terms.items()}
         q_squeeze = self._squeeze(q_best, torch.linalg.inv(T_best), geo, active)
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
-                            q_squeeze[b], starts[int(best[b])], iters, stats) for b, a in enumerate(accepted)]
+                            q_squeeze[b], row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out
 

@@ -22,6 +22,7 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 import torch
 
@@ -69,6 +70,8 @@ class PoseSampler:
         H = hp.at(hand.model, hand.model.pose("straight")[None])[0].detach()
         palm = torch.isin(hp.zone, torch.tensor(sorted(PALM_ZONE_IDS)))
         self.palm_points = H[palm, :3].numpy()
+        self._palm_tree = cKDTree(self.palm_points)  # the clearance test's: the palm points never change
+        self._surface: tuple[np.ndarray, cKDTree] | None = None  # the last surface given and its tree
         self.palm_centre = self.palm_points.mean(0)  # palm handprint centre, palm frame
         self._zone_points = {int(z): H[hp.zone == z, :3].numpy() for z in torch.unique(hp.zone[palm])}
         self.palm_dir = np.asarray(hand.spec.palm_direction, dtype=float)
@@ -156,10 +159,8 @@ class PoseSampler:
     def _opposition_pose(self, zones: frozenset[int], surface: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """One opposition pose (module docstring) and the configuration it was made from, or None
         when MAX_PLACEMENT_TRIES found none."""
-        from scipy.spatial import cKDTree
-
         centres = self.part_centres(zones)
-        surface_tree, palm_tree = cKDTree(surface), cKDTree(self.palm_points)
+        surface_tree, palm_tree = self._surface_tree(surface), self._palm_tree
         clearance = self.hand.spec.pose_sampling.palm_clearance_m
         for _ in range(MAX_PLACEMENT_TRIES):
             i = self.rng.integers(len(centres))
@@ -175,15 +176,20 @@ class PoseSampler:
                 return T, self._configs[zones][i]
         return None
 
+    def _surface_tree(self, surface: np.ndarray) -> cKDTree:
+        """A k-d tree of `surface` (P, 3), rebuilt only when the surface changes (one object's
+        run asks for it at every pose)."""
+        if self._surface is None or not (self._surface[0].shape == surface.shape and np.array_equal(self._surface[0], surface)):
+            self._surface = (surface.copy(), cKDTree(surface))
+        return self._surface[1]
+
     def _free_pose(self, zones: frozenset[int], surface: np.ndarray) -> np.ndarray:
         sub = self.sub_workspace(zones)
         if len(sub) == 0:
             raise CotoError(f"{self.hand.name}: the sub-workspace of zones {sorted(zones)} is empty after truncation; "
                             "check pose_sampling in the hand's YAML")
         clearance = self.hand.spec.pose_sampling.palm_clearance_m
-        from scipy.spatial import cKDTree
-
-        palm_tree = cKDTree(self.palm_points)
+        palm_tree = self._palm_tree
         for _ in range(MAX_PLACEMENT_TRIES):
             R = random_rotation(self.rng)
             t = sub[self.rng.integers(len(sub))]
