@@ -325,17 +325,3 @@ def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     same_finger = torch.tensor([10, 10, 10])  # one finger: one contact, never force closure
     assert PartContacts.of(points, same_finger, touching, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
 
-
-def test_unbalanced_grasps_are_kept_back_until_the_pose_budget_is_spent():
-    """defer_imbalance_above: a grasp above it is returned only once the pose budget is spent,
-    the best-balanced first; at 0 every grasp is above it, so the whole budget is searched."""
-    from cotograsp_sdk.objects.sets import object_set
-    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, SynthesisOptions
-
-    hand = load_hand("allegro")
-    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
-    plain = GraspSynthesizer(hand).run(obj, "M12", num=1, seed=0)
-    deferring = GraspSynthesizer(hand, options=SynthesisOptions(defer_imbalance_above=0.0, pose_budget=12))
-    result = deferring.run(obj, "M12", num=1, seed=0)
-    assert plain.stats.poses < 12 and result.stats.poses == 12  # kept looking for a balanced grasp
-    assert len(result.grasps) == 1 and result.grasps[0].contact_imbalance <= plain.grasps[0].contact_imbalance

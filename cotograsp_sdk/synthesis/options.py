@@ -35,10 +35,6 @@ class SynthesisOptions(BaseModel):
     opposition_poses: bool = Field(False, description="palm-free topologies on two or more fingers: place the "
                                                       "object between those fingers' zones and start the optimiser "
                                                       "from that configuration too (synthesis/pose_sampling.py)")
-    defer_imbalance_above: float | None = Field(
-        None, ge=0.0, le=1.0, description="keep back found grasps whose contact imbalance (synthesis/stability.py, "
-                                          "0..1) is above this while the pose budget lasts; they are returned only "
-                                          "when too few balanced ones are found")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
@@ -59,9 +55,6 @@ ABLATIONS: dict[str, dict] = {
     "closure-ranking": {"rank_by_closure": True},
     "whole-surface-penetration": {"whole_surface_penetration": True},
     "opposition-poses": {"opposition_poses": True},
-    "defer-unbalanced": {"defer_imbalance_above": 0.4},
-    "defer-unbalanced-20": {"defer_imbalance_above": 0.4, "pose_budget": 20},
-    "pose-budget-20": {"pose_budget": 20},
 }
 
 

@@ -135,7 +135,6 @@ class GraspSynthesizer:
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
         found: list[GraspRecord] = []
-        deferred: list[GraspRecord] = []  # passed, but above defer_imbalance_above
         attempts_left = num * opt.pose_budget
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
@@ -151,11 +150,9 @@ class GraspSynthesizer:
                 stats.final_checks += 1
                 stats.final_passed += g.checks.final_check
                 if (g.checks.final_check or not opt.final_check) and len(found) < num:
-                    unbalanced = opt.defer_imbalance_above is not None and g.contact_imbalance > opt.defer_imbalance_above
-                    (deferred if unbalanced else found).append(g)
+                    found.append(g)
             if progress is not None:
                 progress(len(found), num)
-        found += sorted(deferred, key=lambda g: g.contact_imbalance)[:num - len(found)]
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
