@@ -3,7 +3,8 @@
 The palm frame is the world frame: the hand's base is fixed so that its palm sits at the
 origin, the object (100 g, convex decomposition) is placed at T_palm_object, gravity is
 off. Joints start at the pre-grasp (each finger opened until it is clear of the object) and
-close to q. Then every finger within CLOSING_REACH_M of the object closes onto it with its
+close to q, each finger's torques capped as in the closing below (a finger whose q lies inside
+the object presses on it instead of driving in at full effort). Then every finger within CLOSING_REACH_M of the object closes onto it with its
 joint torques capped so that it presses with the hand's `squeeze.contact_force_n` (planned
 CLOSING_PLANS times, so that a finger follows an object another one pushed), and holds
 that (the protocol's `closing` "force"; "squeeze" drives to the record's squeezed joints at
@@ -76,6 +77,13 @@ CLOSING_PLANS = 5
 RAMP_STAGES = 10
 if RAMP_STAGES % CLOSING_PLANS:
     raise ValueError(f"CLOSING_PLANS = {CLOSING_PLANS} must divide RAMP_STAGES = {RAMP_STAGES}")
+#: The approach (pre-grasp -> grasp) caps the torques of every finger with a link this close to
+#: the object at the pre-grasp (metres: any finger that could reach it) as the closing does. At
+#: full URDF effort a finger whose grasp joints lie inside the object (the final check allows
+#: 5 mm) shoved it: on the Shadow iteration grasps 20 of 48 lost under strict had moved >= 1 cm
+#: before the closing began; capped, 19 of 66 held instead of 14 (cotograsp 45 and 45; Allegro
+#: strict 61 and 61 of 88, cotograsp 83 -> 82).
+APPROACH_REACH_M = 0.1
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
 MIN_CLOSING_TORQUE_NM = 0.05
@@ -364,6 +372,24 @@ class HandSimulator:
                 cols[i] = len(cols)
         return cols
 
+    def _approach_caps(self, obj: int) -> np.ndarray:
+        """Per joint (spec order) the torque cap (N m) of the approach: per finger, the torque
+        that puts the hand's contact force on the finger's point nearest the object (as the
+        closing's caps), so that a finger whose grasp joints lie inside the object presses on it
+        instead of driving in at full effort."""
+        c = self.client
+        force = self.hand.spec.squeeze.contact_force_n
+        caps = np.asarray(self.efforts, dtype=float).copy()
+        near = p.getClosestPoints(self.body, obj, APPROACH_REACH_M, physicsClientId=c)
+        for links, joints in self.fingers:
+            mine = [cp for cp in near if cp[3] in links]
+            if not mine or not joints:
+                continue
+            cp = min(mine, key=lambda x: x[8])
+            J = self._point_jacobian(cp[3], np.asarray(cp[5]), joints)
+            caps[joints] = np.minimum(caps[joints], np.maximum(force * np.linalg.norm(J, axis=0), MIN_CLOSING_TORQUE_NM))
+        return caps
+
     def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  previous: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, int]:
         """The force-limited closing (module docstring): per joint (spec order) a position target
@@ -454,8 +480,9 @@ class HandSimulator:
             return float(np.linalg.norm(np.subtract(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0], placed)))
 
         stage_steps = n_close // RAMP_STAGES
+        approach_caps = self._approach_caps(obj) if closing == "force" else None  # "squeeze": full effort
         for k in range(1, RAMP_STAGES + 1):  # ramp the targets: pre-grasp -> grasp
-            self._set_targets(q_pre + (q - q_pre) * k / RAMP_STAGES)
+            self._set_targets(q_pre + (q - q_pre) * k / RAMP_STAGES, approach_caps)
             step(stage_steps)
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
