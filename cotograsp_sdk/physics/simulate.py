@@ -387,7 +387,7 @@ class HandSimulator:
                 continue
             cp = min(mine, key=lambda x: x[8])
             J = self._point_jacobian(cp[3], np.asarray(cp[5]), joints)
-            caps[joints] = np.minimum(caps[joints], np.maximum(force * np.linalg.norm(J, axis=0), MIN_CLOSING_TORQUE_NM))
+            caps[joints] = np.minimum(caps[joints], _pressing_torques(J, force))
         return caps
 
     def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray,
@@ -422,9 +422,7 @@ class HandSimulator:
                 continue
             travel = max(gap, 0.0) + CLOSING_PRESS_M
             targets[joints] = np.clip(q_now[joints] + g * travel / np.linalg.norm(move), lower[joints], upper[joints])
-            # The torque a force `force` at the contact point exerts about each joint (|J_j| is the
-            # joint's lever arm); never above the URDF's effort.
-            caps[joints] = np.minimum(caps[joints], np.maximum(force * np.linalg.norm(J, axis=0), MIN_CLOSING_TORQUE_NM))
+            caps[joints] = np.minimum(caps[joints], _pressing_torques(J, force))  # never above the URDF's effort
             closing += 1
         return targets, caps, closing
 
@@ -543,6 +541,13 @@ class HandSimulator:
             record()  # the last state
         res.wall_s = time.perf_counter() - t0
         return res
+
+
+def _pressing_torques(J: np.ndarray, force_n: float) -> np.ndarray:
+    """(n,) torque caps (N m): what a force of force_n newtons at a contact point exerts about
+    each of n joints, J (3, n) being how the point moves per radian (|J_j| is joint j's lever
+    arm), at least MIN_CLOSING_TORQUE_NM."""
+    return np.maximum(force_n * np.linalg.norm(J, axis=0), MIN_CLOSING_TORQUE_NM)
 
 
 def _quat(R: np.ndarray) -> list[float]:
