@@ -4,8 +4,9 @@ The palm frame is the world frame: the hand's base is fixed so that its palm sit
 origin, the object (100 g, convex decomposition) is placed at T_palm_object, gravity is
 off. Joints start at the pre-grasp (each finger opened until it is clear of the object) and
 close to q, each finger's torques capped as in the closing below (a finger whose q lies inside
-the object presses on it instead of driving in at full effort). Then every finger within CLOSING_REACH_M of the object closes onto it with its
-joint torques capped so that it presses with the hand's `squeeze.contact_force_n` (planned
+the object presses on it instead of driving in at full effort). Then every finger within
+CLOSING_REACH_M of the object closes onto it with its joint torques capped so that it presses
+with the hand's `squeeze.contact_force_n` (planned
 CLOSING_PLANS times, so that a finger follows an object another one pushed), and holds
 that (the protocol's `closing` "force"; "squeeze" drives to the record's squeezed joints at
 full URDF effort instead, for ablation). After settling, a constant force pushes the object
