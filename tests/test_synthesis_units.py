@@ -324,4 +324,3 @@ def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     assert PartContacts.of(points, zone, two, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
     same_finger = torch.tensor([10, 10, 10])  # one finger: one contact, never force closure
     assert PartContacts.of(points, same_finger, touching, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
-

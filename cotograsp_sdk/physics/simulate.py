@@ -378,18 +378,23 @@ class HandSimulator:
         that puts the hand's contact force on the finger's point nearest the object (as the
         closing's caps), so that a finger whose grasp joints lie inside the object presses on it
         instead of driving in at full effort."""
-        c = self.client
         force = self.hand.spec.squeeze.contact_force_n
         caps = np.asarray(self.efforts, dtype=float).copy()
-        near = p.getClosestPoints(self.body, obj, APPROACH_REACH_M, physicsClientId=c)
-        for links, joints in self.fingers:
-            mine = [cp for cp in near if cp[3] in links]
-            if not mine or not joints:
-                continue
-            cp = min(mine, key=lambda x: x[8])
+        for joints, cp in self._nearest_per_finger(obj, APPROACH_REACH_M):
             J = self._point_jacobian(cp[3], np.asarray(cp[5]), joints)
             caps[joints] = np.minimum(caps[joints], _pressing_torques(J, force))
         return caps
+
+    def _nearest_per_finger(self, obj: int, reach_m: float) -> list[tuple[list[int], tuple]]:
+        """Per finger that has joints and a link within reach_m (metres) of the object: its
+        joints' spec positions and its point nearest the object (a getClosestPoints row)."""
+        near = p.getClosestPoints(self.body, obj, reach_m, physicsClientId=self.client)
+        out = []
+        for links, joints in self.fingers:
+            mine = [cp for cp in near if cp[3] in links]
+            if mine and joints:
+                out.append((joints, min(mine, key=lambda x: x[8])))
+        return out
 
     def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  previous: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, int]:
@@ -400,16 +405,10 @@ class HandSimulator:
         contact force (squeeze.contact_force_n) on that point. Other fingers hold q_now at full
         effort. previous: the last plan's (targets, caps), whose entries a finger already touching
         the object keeps. Returns targets, caps and the number of closing fingers."""
-        c = self.client
         force = self.hand.spec.squeeze.contact_force_n
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
-        near = p.getClosestPoints(self.body, obj, CLOSING_REACH_M, physicsClientId=c)
         closing = 0
-        for links, joints in self.fingers:
-            mine = [cp for cp in near if cp[3] in links]
-            if not mine or not joints:
-                continue
-            cp = min(mine, key=lambda x: x[8])  # the finger's nearest point to the object
+        for joints, cp in self._nearest_per_finger(obj, CLOSING_REACH_M):
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
             if previous is not None and gap <= 0:  # touching: keeps the target it presses with
                 targets[joints], caps[joints] = previous[0][joints], previous[1][joints]

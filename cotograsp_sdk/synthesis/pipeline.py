@@ -251,7 +251,8 @@ class GraspSynthesizer:
         # touch the object).
         row_candidate = [b for _ in opt.starts for b in range(B)]
         row_start = [s for s in opt.starts for _ in range(B)]
-        row_q0 = [hand.model.pose(s) for s in row_start]
+        start_q = {s: hand.model.pose(s) for s in opt.starts}  # (D,) radians each
+        row_q0 = [start_q[s] for s in row_start]
         for b, a in enumerate(accepted):
             if a["q_drawn"] is not None:
                 row_candidate.append(b)
