@@ -13,13 +13,13 @@ from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag,
 
 #: --num above this shows a progress bar (a handful of grasps finish before one would help).
 PROGRESS_BAR_FROM = 4
-#: Switches of SynthesisOptions that the CLI turns off with --no-<name>.
+#: Switches of SynthesisOptions, on by default, and the CLI flag that turns each off.
 SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-closure",
             "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
-            "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking"}
+            "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking",
+            "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
-ENABLERS = {"wrench_energy": "--wrench-energy", "whole_surface_penetration": "--whole-surface-penetration",
-            "rank_by_closure": "--closure-ranking", "opposition_poses": "--opposition-poses"}
+ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking", "opposition_poses": "--opposition-poses"}
 
 
 def register(sub) -> None:

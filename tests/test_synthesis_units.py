@@ -12,7 +12,7 @@ from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
-from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
+from cotograsp_sdk.synthesis.pose_sampling import PALM_STANDOFF_M, PoseSampler
 
 
 def _sphere_contacts(angles_deg, r=0.04):
@@ -108,6 +108,28 @@ def test_palm_pose_faces_the_object(hand_name, ball):
     to_object = centre_in_palm - sampler.palm_contact_centre(frozenset({1}))  # zone 1 is the topology's palm zone
     assert to_object @ np.asarray(hand.spec.palm_direction) / np.linalg.norm(to_object) > 0.99
     assert 0.027 < np.linalg.norm(to_object) < 0.037  # radius 3 cm + 2 mm standoff
+
+
+@pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
+def test_palm_pose_lies_flat_on_a_box_face(hand_name, tmp_path):
+    """On a box the palm faces a face square on (along the inward normal where it touches),
+    its palm zones' centre 2 mm off that face: not tilted towards the box's centre."""
+    hand = load_hand(hand_name)
+    path = tmp_path / "box.stl"
+    trimesh.creation.box(extents=(0.06, 0.05, 0.04)).export(path)
+    geo = ObjectGeometry(load_object(path), resolution=24, use_cache=False)
+    hp, hf = geo.hull.sample(500, return_index=True)
+    sampler = PoseSampler(hand, seed=3)
+    palm_zones = frozenset({1})
+    for _ in range(5):
+        T = np.linalg.inv(sampler.sample(frozenset({1, 10, 22}), hp, geo.hull.face_normals[hf], None))  # palm -> object
+        facing = T[:3, :3] @ np.asarray(hand.spec.palm_direction)  # the palm's normal, object frame
+        axis = int(np.argmax(np.abs(facing)))
+        assert abs(facing[axis]) > 1 - 1e-6  # square on to one face
+        contact = T[:3, :3] @ sampler.palm_contact_centre(palm_zones) + T[:3, 3]
+        half = np.array([0.03, 0.025, 0.02])[axis]
+        assert abs(contact[axis]) == pytest.approx(half + PALM_STANDOFF_M, abs=1e-6)
+        assert np.sign(contact[axis]) == -np.sign(facing[axis])  # outside the face, facing in
 
 
 def test_energy_optimisation_pulls_fingertips_to_targets(ball):
@@ -288,6 +310,35 @@ def test_wrench_energy_is_differentiable_and_off_by_default(ball):
     assert e.item() > 0 and torch.isfinite(g).all() and g.abs().sum() > 0
     with torch.no_grad():  # the final terms are computed without autograd
         assert torch.isfinite(on.terms(q.detach(), T_po, targets, active, late=True)["wrench"]).all()
+
+
+def test_touch_energy_pulls_only_requested_zones_that_miss_the_object(ball):
+    """E_touch is (gap - TOUCH_GAP_M)^2 of each requested zone's nearest sub-sampled point, a
+    naive per-zone loop its oracle; a zone inside the ball adds nothing; off by default."""
+    from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, TOUCH_GAP_M
+
+    hand = load_hand("allegro")
+    obj, geo = ball
+    q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
+    T_po = torch.eye(4)[None]
+    H = hand.handprint.at(hand.model, q.detach())[0, :, :3]
+    z = hand.handprint.zone
+    T_po[0, :3, 3] = H[z == 22].mean(0)  # the ball's centre at the thumb pad: zone 22 touches
+    targets = ContactTargets.from_lists([{22: torch.tensor([-0.03, 0, 0])}])
+    active = torch.zeros(1, 23, dtype=torch.bool)
+    active[0, [10, 22]] = True
+    assert GraspEnergy(hand, geo).terms(q, T_po, targets, active, late=False)["touch"].item() > 0  # computed, weight 0
+    assert GraspEnergy(hand, geo).w["touch"] == 0.0 and GraspEnergy(hand, geo, touch=True).w["touch"] > 0
+    e = GraspEnergy(hand, geo, touch=True).terms(q, T_po, targets, active, late=False)["touch"]
+    every = torch.arange(0, len(z), HANDPRINT_STRIDE)
+    sdf = geo.signed_distance((H[every] - T_po[0, :3, 3]))  # identity rotation: object frame = palm frame - t
+    naive = sum(max(float(sdf[z[every] == k].min()) - TOUCH_GAP_M, 0.0) ** 2 for k in (10, 22))
+    assert float(sdf[z[every] == 22].min()) < 0 < float(sdf[z[every] == 10].min()) - TOUCH_GAP_M
+    assert e.item() == pytest.approx(naive, rel=1e-4)
+    (g,) = torch.autograd.grad(e.sum(), q)
+    assert torch.isfinite(g).all() and g.abs().sum() > 0
+    active[0, 10] = False
+    assert GraspEnergy(hand, geo, touch=True).terms(q.detach(), T_po, targets, active, late=False)["touch"].item() == 0.0
 
 
 def test_contact_imbalance_of_opposed_and_one_sided_contacts():

@@ -102,6 +102,9 @@ class EnergyWeights(StrictModel):
     rep: float = Field(1.0, ge=0, le=MAX_ENERGY_WEIGHT, description="paper: 0.01")
     wrench: float = Field(1e-3, ge=0, le=MAX_ENERGY_WEIGHT, description="E_wrench, the contact-wrench balance "
                           "(not in the paper; used with the wrench_energy option)")
+    touch: float = Field(30.0, ge=0, le=MAX_ENERGY_WEIGHT, description="E_touch, each requested zone's nearest "
+                         "point onto the object (not in the paper; the touch_energy option). 30: at 10 or 300 fewer "
+                         "Shadow palm grasps passed the final check (docs/results.md)")
 
 
 class SelfCollision(StrictModel):

@@ -90,20 +90,23 @@ def file_digest(path: Path) -> str:
 
 @dataclass
 class SDFGrid:
-    values: Tensor  # (R, R, R) signed distance in metres, indexed [x, y, z], negative inside
+    values: Tensor  # (R, R, R) metres (signed distance, negative inside), indexed [x, y, z]; or
+    #                 (C, R, R, R): C fields on the same nodes, read by one lookup
     origin: Tensor  # (3,) position of cell (0, 0, 0), metres
     spacing: float  # metres between grid nodes
 
     def query(self, points: Tensor) -> Tensor:
-        """(P, 3) centred-frame points -> (P,) signed distance (differentiable in points)."""
-        R = self.values.shape[0]
+        """(P, 3) centred-frame points -> (P,) trilinear values, or (C, P) for C fields
+        (differentiable in points)."""
+        R = self.values.shape[-1]
         u = (points - self.origin) / (self.spacing * (R - 1)) * 2 - 1  # [-1, 1] per axis
-        # grid_sample reads a (D, H, W) volume with grid coordinates ordered (W, H, D):
+        # grid_sample reads a (C, D, H, W) volume with grid coordinates ordered (W, H, D):
         # with the volume stored as [z, y, x], the coordinates are (x, y, z) as they are.
-        vol = self.values.permute(2, 1, 0)[None, None]
+        fields = self.values if self.values.dim() == 4 else self.values[None]
+        vol = fields.permute(0, 3, 2, 1)[None]
         out = torch.nn.functional.grid_sample(vol, u.view(1, 1, 1, -1, 3), mode="bilinear",
                                               padding_mode="border", align_corners=True)
-        return out.view(-1)
+        return out.view(len(fields), -1) if self.values.dim() == 4 else out.view(-1)
 
 
 def _facet_planes(vertices: np.ndarray) -> np.ndarray | None:
@@ -226,6 +229,17 @@ class ObjectGeometry:
         """(..., 3) centred-frame points (metres) -> (...) signed distance, negative inside;
         differentiable in `points` (trilinear in the SDF grid)."""
         return self.sdf.query(points.reshape(-1, 3).float()).view(points.shape[:-1])
+
+    def signed_distance_and_physics_depth(self, points: Tensor) -> tuple[Tensor, Tensor]:
+        """(..., 3) centred-frame points -> their signed distance and physics_depth_grid depth
+        (...) each, metres, from one lookup of both grids (the optimiser's E_pen reads both at
+        every point, every step); the same values as the two queries apart."""
+        both = self._sdf_and_depth.query(points.reshape(-1, 3).float())
+        return both[0].view(points.shape[:-1]), both[1].view(points.shape[:-1])
+
+    @cached_property
+    def _sdf_and_depth(self) -> SDFGrid:
+        return SDFGrid(torch.stack([self.sdf.values, self.physics_depth_grid.values]), self.sdf.origin, self.sdf.spacing)
 
     def signed_distance_and_gradient(self, points: Tensor) -> tuple[Tensor, Tensor]:
         p = points.detach().clone().requires_grad_(True)

@@ -21,6 +21,7 @@ from torch import Tensor
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
+from cotograsp_sdk.zones import NUM_CLASSES
 
 #: Adam steps: joints (authors' code: 0.05 rad), pose translation (m) and rotation (rad).
 OPT_LEARNING_RATE = 0.05
@@ -37,6 +38,9 @@ CONVERGENCE_RTOL = 1e-3
 #: E_pen / E_rep use every k-th handprint point (2048 -> 512: ~8 mm spacing, every zone keeps
 #: points; 4x faster per iteration). E_dist uses the full handprint (few targets, cheap).
 HANDPRINT_STRIDE = 4
+#: E_touch asks each requested zone to come this close (metres): inside the recogniser's 5 mm
+#: contact gate with room to spare, short of pressing into the object (E_pen's business).
+TOUCH_GAP_M = 0.002
 
 
 @dataclass
@@ -79,14 +83,18 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
 
 
 class GraspEnergy:
-    def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False, whole_surface: bool = False):
+    def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False, whole_surface: bool = False,
+                 touch: bool = False):
         """wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0).
+        touch: add E_touch with the hand's energy_weights.touch (else its weight is 0).
         whole_surface: E_pen over every link's whole surface (else over the handprint's points)."""
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
         self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
+        self.surface = hand.surface if whole_surface else None
         w = hand.spec.energy_weights
-        self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep, "wrench": w.wrench if wrench else 0.0}
+        self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep, "wrench": w.wrench if wrench else 0.0,
+                  "touch": w.touch if touch else 0.0}
         self.radius_m = float(geometry.obj.extents.max()) / 2
         self.tau = hand.spec.self_collision.spen_margin_m
         col = hand.collision
@@ -113,21 +121,27 @@ class GraspEnergy:
         # Object SDF at the sub-sampled hand points (object frame), metres.
         Hs, zs = H[:, self.every], zone[self.every]
         Ho = (Hs - t) @ R
-        sdf = self.geo.signed_distance(Ho)  # (B, N/stride)
+        sdf, parts_depth = self.geo.signed_distance_and_physics_depth(Ho)  # (B, N/stride) each
         # E_pen: depth inside the mesh or inside the convex parts PyBullet collides with (which
         # fill cavities), summed over the sub-sampled handprint, or with whole_surface over every
         # link's whole surface. The handprint holds only the surface that faces the grasp; the
         # backs and sides it lacks were what PyBullet found 5-20 mm deep in most grasps the
         # final check refused for penetration (covering them held fewer grasps: results.md).
         if self.whole_surface:
-            Xo = (hand.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
-            sdf_x = self.geo.signed_distance(Xo)
+            Xo = (self.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
+            sdf_x, parts_depth_x = self.geo.signed_distance_and_physics_depth(Xo)
         else:
-            Xo, sdf_x = Ho, sdf
-        depth = torch.maximum(torch.relu(-sdf_x), self.geo.physics_depth_grid.query(Xo.reshape(-1, 3)).view(sdf_x.shape))
-        e_pen = depth.sum(-1)
+            sdf_x, parts_depth_x = sdf, parts_depth
+        e_pen = torch.maximum(torch.relu(-sdf_x), parts_depth_x).sum(-1)
+        # E_touch: each requested zone's nearest (sub-sampled) point onto the object, squared
+        # (m^2). E_dist pulls a zone to one predicted point; a zone that cannot reach it stops
+        # short, and the recogniser, which asks only that the zone touch, reads it as missing.
+        zone_gap = torch.full((len(sdf), NUM_CLASSES), float("inf"), dtype=sdf.dtype).scatter_reduce(
+            1, zs.expand(len(sdf), -1), sdf, reduce="amin")  # (B, NUM_CLASSES) metres, inf: no points
+        wanted = active_zones & torch.isfinite(zone_gap)
+        e_touch = (torch.relu(torch.where(wanted, zone_gap, torch.zeros_like(zone_gap)) - TOUCH_GAP_M) ** 2).sum(-1)
         limits = torch.relu(q - hand.model.upper).pow(2).sum(-1) + torch.relu(hand.model.lower - q).pow(2).sum(-1)
-        out = {"dist": e_dist, "pen": e_pen, "joint": limits}
+        out = {"dist": e_dist, "pen": e_pen, "joint": limits, "touch": e_touch}
         if late:
             c = (T[:, self.link_idx, :3, :3] @ self.link_centre[None, :, :, None]).squeeze(-1) + T[:, self.link_idx, :3, 3]
             gap = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)

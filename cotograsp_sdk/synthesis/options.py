@@ -24,14 +24,17 @@ class SynthesisOptions(BaseModel):
                                                    "wrenches as its target (not the paper's barycentre)")
     wrench_energy: bool = Field(False, description="add E_wrench (the contact-wrench balance, weight from the hand's "
                                                    "energy_weights.wrench) to the optimisation energy")
+    touch_energy: bool = Field(True, description="E_touch: each requested zone's nearest point pulled to 2 mm from "
+                                                 "the object (weight: the hand's energy_weights.touch), as the final "
+                                                 "check's recogniser asks")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
                                                      "at friction 0.6 first, then by balance (synthesis/stability.py; "
                                                      "measured neutral, so off)")
-    whole_surface_penetration: bool = Field(False, description="E_pen over every link's whole surface, not only the "
-                                                               "handprint's grasping side: far fewer grasps refused for "
-                                                               "penetration, but fewer hold (docs/results.md), so off")
+    whole_surface_penetration: bool = Field(True, description="E_pen over every link's whole surface, not only the "
+                                                              "handprint's grasping side (which PyBullet's backs and "
+                                                              "sides of the links went into)")
     opposition_poses: bool = Field(False, description="palm-free topologies on two or more fingers: place the "
                                                       "object between those fingers' zones and start the optimiser "
                                                       "from that configuration too (synthesis/pose_sampling.py)")
@@ -51,9 +54,10 @@ ABLATIONS: dict[str, dict] = {
     "no-network": {"use_network": False},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
+    "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
-    "whole-surface-penetration": {"whole_surface_penetration": True},
+    "handprint-penetration": {"whole_surface_penetration": False},
     "opposition-poses": {"opposition_poses": True},
 }
 

@@ -240,7 +240,8 @@ class GraspSynthesizer:
         lowest energy is kept). Returns their records, final check filled in."""
         hand, opt = self.hand, self.options
         t = time.perf_counter()
-        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration)
+        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration,
+                            touch=opt.touch_energy)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])

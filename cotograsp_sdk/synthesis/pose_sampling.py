@@ -4,8 +4,8 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
 
 - Topologies with a palm zone: a random point on the object's convex hull; the centre of the
   topology's own palm zones' handprint points is put there, PALM_STANDOFF_M out along the
-  hull normal, the palm direction
-  facing the object's volumetric centre, with a random roll about that axis.
+  hull normal, the palm direction along the inward hull normal (the palm flat on the hull
+  there), with a random roll about that axis.
 - Palm-free topologies: the object's centre goes to a random voxel of the template's own
   sub-workspace (its zones' handprint points over random configurations), truncated by the
   workspace radius around the hand's workspace centre, a half-space in front of the palm,
@@ -146,7 +146,10 @@ class PoseSampler:
     def _palm_pose(self, hull_points: np.ndarray, hull_normals: np.ndarray, palm_zones: frozenset[int]) -> np.ndarray:
         i = self.rng.integers(len(hull_points))
         target = hull_points[i]
-        approach = -target / max(np.linalg.norm(target), 1e-9)  # towards the volumetric centre (origin)
+        # Flat onto the hull's face there: aimed at the volumetric centre instead, the palm met a
+        # cube's face tilted, one palm edge touching, and 4 in 5 Shadow palm grasps missed a
+        # requested palm zone (docs/results.md).
+        approach = -hull_normals[i]
         # Rotation taking the palm direction to `approach`, then a random roll about it.
         R_align = _rotation_between(self.palm_dir, approach)
         roll = _axis_angle(approach, self.rng.uniform(0, 2 * np.pi))

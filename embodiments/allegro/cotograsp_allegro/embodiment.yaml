@@ -145,7 +145,7 @@ zones:
   - id: 17
     links: [link_11.0, link_11.0_tip]
   # No little finger: zones 18 and 19 are absent.
-energy_weights: {dist: 1.0, pen: 0.5, spen: 1.0, joint: 1.0, rep: 1.0}
+energy_weights: {dist: 1.0, pen: 0.5, spen: 1.0, joint: 1.0, rep: 1.0, touch: 30.0}
 self_collision:
   ignore_pairs:
     - [palm_link, link_13.0]     # the single palm box overlaps the thumb's second link

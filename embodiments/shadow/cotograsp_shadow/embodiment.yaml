@@ -157,7 +157,7 @@ zones:
   - id: 22
     links: [thdistal]
     facing: {frame: thproximal, direction: [-1, 0, 0]}
-energy_weights: {dist: 1.0, pen: 0.5, spen: 1.0, joint: 1.0, rep: 1.0}
+energy_weights: {dist: 1.0, pen: 0.5, spen: 1.0, joint: 1.0, rep: 1.0, touch: 30.0}
 self_collision:
   ignore_pairs:                 # capsule end-spheres reach into the palm at the knuckles
     - [palm, ffproximal]
