@@ -103,8 +103,8 @@ class EnergyWeights(StrictModel):
     wrench: float = Field(1e-3, ge=0, le=MAX_ENERGY_WEIGHT, description="E_wrench, the contact-wrench balance "
                           "(not in the paper; used with the wrench_energy option)")
     touch: float = Field(30.0, ge=0, le=MAX_ENERGY_WEIGHT, description="E_touch, each requested zone's nearest "
-                         "point onto the object (not in the paper; the touch_energy option). 30: at 10 or 300 fewer "
-                         "Shadow palm grasps passed the final check (docs/results.md)")
+                         "point onto the object (not in the paper; the touch_energy option). 30 is the weight the "
+                         "benches measured; 10 and 300 passed fewer Shadow palm grasps (docs/results.md)")
 
 
 class SelfCollision(StrictModel):

@@ -85,7 +85,9 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
 class GraspEnergy:
     def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False, whole_surface: bool = False,
                  touch: bool = False):
-        """wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0).
+        """The paper's energy unless switched (the pipeline switches per SynthesisOptions, whose
+        defaults turn touch and whole_surface on).
+        wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0).
         touch: add E_touch with the hand's energy_weights.touch (else its weight is 0).
         whole_surface: E_pen over every link's whole surface (else over the handprint's points)."""
         self.hand, self.geo = hand, geometry
@@ -126,7 +128,8 @@ class GraspEnergy:
         # fill cavities), summed over the sub-sampled handprint, or with whole_surface over every
         # link's whole surface. The handprint holds only the surface that faces the grasp; the
         # backs and sides it lacks were what PyBullet found 5-20 mm deep in most grasps the
-        # final check refused for penetration (covering them held fewer grasps: results.md).
+        # final check refused for penetration. Covering them alone held fewer grasps; with
+        # E_touch pulling more of the hand onto the object, more held (results.md).
         if self.whole_surface:
             Xo = (self.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
             sdf_x, parts_depth_x = self.geo.signed_distance_and_physics_depth(Xo)
