@@ -292,14 +292,21 @@ def test_stable_targets_drop_zones_far_from_the_object():
     assert list(points) == [10] and np.allclose(normals[10], [-1, 0, 0])
 
 
-def test_wrench_energy_is_differentiable_and_off_by_default(ball):
-    hand = load_hand("allegro")
-    obj, geo = ball
+def _ball_at_thumb_pad(hand):
+    """Allegro's canonical joints (1, D), requiring grad, and T_palm_object (1, 4, 4) that puts
+    the ball's centre at the thumb pad (zone 22); also the handprint points (N, 3) and zones."""
     q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
     T_po = torch.eye(4)[None]
     H = hand.handprint.at(hand.model, q.detach())[0, :, :3]
     z = hand.handprint.zone
-    T_po[0, :3, 3] = H[z == 22].mean(0)  # the ball's centre at the thumb pad
+    T_po[0, :3, 3] = H[z == 22].mean(0)
+    return q, T_po, H, z
+
+
+def test_wrench_energy_is_differentiable_and_off_by_default(ball):
+    hand = load_hand("allegro")
+    obj, geo = ball
+    q, T_po, H, z = _ball_at_thumb_pad(hand)
     targets = ContactTargets.from_lists([{10: torch.tensor([0.03, 0, 0]), 22: torch.tensor([-0.03, 0, 0])}])
     active = torch.zeros(1, 23, dtype=torch.bool)
     active[0, [10, 11, 22]] = True
@@ -319,11 +326,7 @@ def test_touch_energy_pulls_only_requested_zones_that_miss_the_object(ball):
 
     hand = load_hand("allegro")
     obj, geo = ball
-    q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
-    T_po = torch.eye(4)[None]
-    H = hand.handprint.at(hand.model, q.detach())[0, :, :3]
-    z = hand.handprint.zone
-    T_po[0, :3, 3] = H[z == 22].mean(0)  # the ball's centre at the thumb pad: zone 22 touches
+    q, T_po, H, z = _ball_at_thumb_pad(hand)  # zone 22 touches
     targets = ContactTargets.from_lists([{22: torch.tensor([-0.03, 0, 0])}])
     active = torch.zeros(1, 23, dtype=torch.bool)
     active[0, [10, 22]] = True
