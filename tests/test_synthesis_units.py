@@ -378,3 +378,16 @@ def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     assert PartContacts.of(points, zone, two, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
     same_finger = torch.tensor([10, 10, 10])  # one finger: one contact, never force closure
     assert PartContacts.of(points, same_finger, touching, sdf, gradient).force_closure(0.04, mu=0.6) == -1.0
+
+
+def test_the_fused_sdf_and_depth_lookup_equals_the_two_lookups(ball):
+    """signed_distance_and_physics_depth is one two-field grid lookup; its oracle is the two
+    single-field lookups it replaces in E_pen."""
+    obj, geo = ball
+    p = ((torch.rand(500, 3, generator=torch.Generator().manual_seed(0)) - 0.5) * 0.08).requires_grad_(True)
+    sdf, depth = geo.signed_distance_and_physics_depth(p)
+    assert torch.equal(sdf, geo.signed_distance(p)) and torch.equal(depth, geo.physics_depth_grid.query(p))
+    assert (sdf < 0).any() and (sdf > 0).any()
+    (g_fused,) = torch.autograd.grad((sdf + 2 * depth).sum(), p)
+    (g_apart,) = torch.autograd.grad((geo.signed_distance(p) + 2 * geo.physics_depth_grid.query(p)).sum(), p)
+    assert torch.allclose(g_fused, g_apart, atol=1e-5)
