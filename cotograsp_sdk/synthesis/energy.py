@@ -93,7 +93,6 @@ class GraspEnergy:
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
         self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
-        self.surface = hand.surface if whole_surface else None
         w = hand.spec.energy_weights
         self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep, "wrench": w.wrench if wrench else 0.0,
                   "touch": w.touch if touch else 0.0}
@@ -131,7 +130,7 @@ class GraspEnergy:
         # final check refused for penetration. Covering them alone held fewer grasps; with
         # E_touch pulling more of the hand onto the object, more held (results.md).
         if self.whole_surface:
-            Xo = (self.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
+            Xo = (hand.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
             sdf_x, parts_depth_x = self.geo.signed_distance_and_physics_depth(Xo)
         else:
             sdf_x, parts_depth_x = sdf, parts_depth
