@@ -36,6 +36,8 @@ SDF_RESOLUTION = 64
 SDF_PADDING_M = 0.03
 #: Dense surface samples behind the distance queries (~0.5 mm spacing on a 10 cm object).
 DENSE_SURFACE_SAMPLES = 100_000
+#: Point clouds (and the ray-parity test) only, here and in the next two: meshes take the exact
+#: triangle distance everywhere (signed_distance_exact_ish).
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
 #: SDF grid nodes farther than this from the surface (metres) take the exact distance to the
@@ -67,10 +69,17 @@ VHACD_PARAMS = {"maxConvexHulls": 64, "resolution": 400_000}
 #: Objects at least this convex (V / V_hull) collide as their hull, one part: VHACD cut the
 #: convex toy cylinder into 64 parts (3.5 s) that stray inside the surface.
 CONVEX_AS_HULL = 0.95
+#: A mesh made of closed convex pieces collides as those pieces, exactly, instead of VHACD's
+#: approximation of them (2-6 s): 21 of the 25 dev meshes are such (pybullet_data's random_urdfs
+#: and its *_vhacd files are convex decompositions already). A piece counts as convex when its
+#: volume is at least this share of its hull's (float slack; those pieces measure 1.0000).
+CONVEX_PIECE = 0.999
+#: 5: meshes of convex pieces collide as their pieces (4: VHACD of them), mesh SDF grids from
+#: the exact triangle distance (4: the dense samples, within FAR_QUERY_M of the surface);
 #: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3: only
 #: experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity /
 #: nearest normal); convex parts by VHACD in process (1: PyBullet's VHACD).
-CACHE_VERSION = 4
+CACHE_VERSION = 5
 
 
 def _workers(queries: int) -> int:
@@ -118,6 +127,20 @@ def _facet_planes(vertices: np.ndarray) -> np.ndarray | None:
         return ConvexHull(vertices).equations
     except QhullError:
         return None
+
+
+def _convex_pieces(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
+    """The mesh's connected pieces when every one is closed and convex (CONVEX_PIECE) and there
+    are at most as many as VHACD would make; else [] (VHACD decides the parts)."""
+    pieces = mesh.split(only_watertight=False, repair=False)  # repair would close an open piece's holes
+    if not pieces or len(pieces) > VHACD_PARAMS["maxConvexHulls"]:
+        return []
+    for piece in pieces:
+        if not piece.is_watertight or _facet_planes(piece.vertices) is None:
+            return []
+        if abs(piece.volume) < CONVEX_PIECE * ConvexHull(piece.vertices).volume:
+            return []
+    return pieces
 
 
 class ObjectGeometry:
@@ -183,22 +206,26 @@ class ObjectGeometry:
                        torch.tensor(lo, dtype=torch.float32), spacing)
 
     def signed_distance_exact_ish(self, points: np.ndarray) -> np.ndarray:
-        """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid:
-        point-to-plane near the nearest dense sample, point-to-sample farther (_nearest_along);
-        sign from the winding number (meshes) or the nearest sample's normal (point clouds)."""
+        """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid.
+        Meshes: the exact distance to the triangles (libigl's AABB tree: 0.14 s for the 262,144
+        nodes of a grid, where the kd-tree of the dense samples took 0.55 s with both cores and
+        was point-to-plane near the surface only), signed by the winding number. Point clouds:
+        point-to-plane near the nearest dense sample, point-to-sample farther (_nearest_along),
+        signed by that sample's normal."""
         pts = np.ascontiguousarray(points, dtype=np.float64)
-        dist, along = self._nearest_along(pts)
         mesh = self.obj.mesh
-        if mesh is not None and self.inside_test == "winding":
-            import igl
+        if mesh is None or self.inside_test != "winding":
+            dist, along = self._nearest_along(pts)
+            if mesh is not None and mesh.is_watertight:
+                inside = mesh.contains(pts)
+            else:
+                inside = along < 0
+            return np.where(inside, -dist, dist)
+        import igl
 
-            w = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
-                                        np.asarray(mesh.faces, dtype=np.int64), pts)
-            inside = w > INSIDE_WINDING_NUMBER
-        elif mesh is not None and mesh.is_watertight:
-            inside = mesh.contains(pts)
-        else:
-            inside = along < 0
+        V, F = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+        dist = np.sqrt(igl.point_mesh_squared_distance(pts, V, F)[0])
+        inside = igl.fast_winding_number(V, F, pts) > INSIDE_WINDING_NUMBER
         return np.where(inside, -dist, dist)
 
     def _nearest_along(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -298,7 +325,8 @@ class ObjectGeometry:
         mesh = self.obj.mesh if self.obj.mesh is not None else self.hull
         parts = []
         if self.convexity < CONVEX_AS_HULL:
-            parts = [part for part in mesh.convex_decomposition(**VHACD_PARAMS) if _facet_planes(part.vertices) is not None]
+            parts = _convex_pieces(mesh) or [
+                part for part in mesh.convex_decomposition(**VHACD_PARAMS) if _facet_planes(part.vertices) is not None]
         if not parts:  # convex enough, or VHACD found nothing usable: the hull is the one part
             parts = [self.hull]
         scene = trimesh.Scene({f"part_{i}": part for i, part in enumerate(parts)})
