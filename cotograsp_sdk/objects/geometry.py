@@ -1,12 +1,13 @@
 """Geometry queries on an object, batched torch on the CPU (method.md 6, evaluation.md).
 
 - signed distance: a precomputed grid, trilinear interpolation (differentiable in the
-  query points); inside by the generalised winding number of the mesh (libigl; robust on
-  meshes made of overlapping convex pieces and on open meshes), for point clouds by the
-  normal of the nearest dense surface sample;
+  query points); for meshes the exact distance to the triangles, inside by the generalised
+  winding number (libigl; robust on meshes made of overlapping convex pieces and on open
+  meshes); for point clouds from the dense samples, inside by the nearest one's normal;
 - nearest surface point and its outward normal; dense surface samples;
 - convex hull, convexity c = V / V_hull (V from the SDF grid, so it is defined for
-  non-watertight meshes); convex decomposition for the physics engine (VHACD in process).
+  non-watertight meshes); convex decomposition for the physics engine (the mesh's own
+  closed convex pieces, else VHACD in process).
 Everything is in the object's centred frame, metres. Preprocessing is cached on disk,
 keyed by the file's content and the parameters.
 """
@@ -37,7 +38,7 @@ SDF_PADDING_M = 0.03
 #: Dense surface samples behind the distance queries (~0.5 mm spacing on a 10 cm object).
 DENSE_SURFACE_SAMPLES = 100_000
 #: Point clouds (and the ray-parity test) only, here and in the next two: meshes take the exact
-#: triangle distance everywhere (signed_distance_exact_ish).
+#: triangle distance everywhere (signed_distance_without_grid).
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
 #: SDF grid nodes farther than this from the surface (metres) take the exact distance to the
@@ -201,11 +202,11 @@ class ObjectGeometry:
         spacing = float((hi - lo).max() / (self.resolution - 1))
         axes = [lo[i] + spacing * np.arange(self.resolution) for i in range(3)]
         nodes = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-        values = self.signed_distance_exact_ish(nodes)
+        values = self.signed_distance_without_grid(nodes)
         return SDFGrid(torch.tensor(values.reshape((self.resolution,) * 3), dtype=torch.float32),
                        torch.tensor(lo, dtype=torch.float32), spacing)
 
-    def signed_distance_exact_ish(self, points: np.ndarray) -> np.ndarray:
+    def signed_distance_without_grid(self, points: np.ndarray) -> np.ndarray:
         """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid.
         Meshes: the exact distance to the triangles (libigl's AABB tree: 0.14 s for the 262,144
         nodes of a grid, where the kd-tree of the dense samples took 0.55 s with both cores and
@@ -310,10 +311,11 @@ class ObjectGeometry:
         return float(min(1.0, self.volume_m3 / self.hull.volume)) if self.hull.volume > 0 else 0.0
 
     def convex_decomposition(self) -> Path:
-        """An OBJ of convex parts (VHACD in process, through trimesh and vhacdx), one `o` group
-        per part as PyBullet reads them, cached next to the SDF. On the dev meshes it strays
-        far less from the mesh than PyBullet's own VHACD, which filled the mug's cavity
-        (benchmarks/results/libraries.json)."""
+        """An OBJ of convex parts, one `o` group per part as PyBullet reads them, cached next to
+        the SDF: the hull of a convex object (CONVEX_AS_HULL), the mesh's own pieces when they
+        are closed and convex (CONVEX_PIECE), else VHACD in process (trimesh and vhacdx), which
+        on the dev meshes strays far less from the mesh than PyBullet's own VHACD, which filled
+        the mug's cavity (benchmarks/results/libraries.json)."""
         if self.cache_path is None and self._scratch is None:
             import tempfile  # uncached: a folder of this object's own (a shared one served stale parts)
 
