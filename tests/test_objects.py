@@ -201,25 +201,6 @@ def test_flat_convex_parts_are_dropped():
     assert _facet_planes(cube).shape[1] == 4
 
 
-def _box_sdf(points: np.ndarray, half: np.ndarray) -> np.ndarray:
-    """The exact signed distance to an axis-aligned box centred at the origin (the naive oracle)."""
-    q = np.abs(points) - half
-    return np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(1), 0)
-
-
-def test_a_mesh_sdf_grid_is_the_exact_distance_to_its_triangles(tmp_path):
-    """Grid nodes near edges and corners too: the dense-sample distance it replaced was off by up
-    to 0.9 mm there (toy_cube)."""
-    half = np.array([0.03, 0.02, 0.015])
-    path = tmp_path / "box.obj"
-    trimesh.creation.box(extents=2 * half).export(path)
-    geo = ObjectGeometry(load_object(path), resolution=TEST_RES, use_cache=False)
-    R = TEST_RES
-    axes = [geo.sdf.origin[i].item() + geo.sdf.spacing * np.arange(R) for i in range(3)]
-    nodes = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-    np.testing.assert_allclose(geo.sdf.values.numpy().reshape(-1), _box_sdf(nodes, half), atol=1e-6)
-
-
 def test_a_mesh_of_closed_convex_pieces_collides_as_those_pieces(tmp_path):
     """As pybullet_data's random_urdfs and *_vhacd meshes: no VHACD, the pieces themselves."""
     from cotograsp_sdk.objects.geometry import _convex_pieces

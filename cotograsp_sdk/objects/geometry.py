@@ -1,9 +1,9 @@
 """Geometry queries on an object, batched torch on the CPU (method.md 6, evaluation.md).
 
 - signed distance: a precomputed grid, trilinear interpolation (differentiable in the
-  query points); for meshes the exact distance to the triangles, inside by the generalised
-  winding number (libigl; robust on meshes made of overlapping convex pieces and on open
-  meshes); for point clouds from the dense samples, inside by the nearest one's normal;
+  query points); inside by the generalised winding number of the mesh (libigl; robust on
+  meshes made of overlapping convex pieces and on open meshes), for point clouds by the
+  normal of the nearest dense surface sample;
 - nearest surface point and its outward normal; dense surface samples;
 - convex hull, convexity c = V / V_hull (V from the SDF grid, so it is defined for
   non-watertight meshes); convex decomposition for the physics engine (the mesh's own
@@ -37,8 +37,6 @@ SDF_RESOLUTION = 64
 SDF_PADDING_M = 0.03
 #: Dense surface samples behind the distance queries (~0.5 mm spacing on a 10 cm object).
 DENSE_SURFACE_SAMPLES = 100_000
-#: Point clouds (and the ray-parity test) only, here and in the next two: meshes take the exact
-#: triangle distance everywhere (signed_distance_without_grid).
 #: Within this many sample spacings of the nearest sample, distance is point-to-plane.
 PLANE_DISTANCE_SPACINGS = 2.0
 #: SDF grid nodes farther than this from the surface (metres) take the exact distance to the
@@ -75,8 +73,7 @@ CONVEX_AS_HULL = 0.95
 #: and its *_vhacd files are convex decompositions already). A piece counts as convex when its
 #: volume is at least this share of its hull's (float slack; those pieces measure 1.0000).
 CONVEX_PIECE = 0.999
-#: 5: meshes of convex pieces collide as their pieces (4: VHACD of them), mesh SDF grids from
-#: the exact triangle distance (4: the dense samples, within FAR_QUERY_M of the surface);
+#: 5: meshes of convex pieces collide as their pieces (4: VHACD of them);
 #: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3: only
 #: experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity /
 #: nearest normal); convex parts by VHACD in process (1: PyBullet's VHACD).
@@ -207,26 +204,24 @@ class ObjectGeometry:
                        torch.tensor(lo, dtype=torch.float32), spacing)
 
     def signed_distance_without_grid(self, points: np.ndarray) -> np.ndarray:
-        """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid.
-        Meshes: the exact distance to the triangles (libigl's AABB tree: 0.14 s for the 262,144
-        nodes of a grid, where the kd-tree of the dense samples took 0.55 s with both cores and
-        was point-to-plane near the surface only), signed by the winding number. Point clouds:
-        point-to-plane near the nearest dense sample, point-to-sample farther (_nearest_along),
-        signed by that sample's normal."""
+        """(P, 3) centred-frame points -> (P,) signed distance (metres, negative inside), no grid:
+        point-to-plane near the nearest dense sample, point-to-sample farther (_nearest_along);
+        sign from the winding number (meshes) or the nearest sample's normal (point clouds).
+        (The exact triangle distance, libigl, is 4x faster on a grid's nodes but moved Shadow's
+        strict holds down on the dev cells: docs/results.md, "Object preprocessing".)"""
         pts = np.ascontiguousarray(points, dtype=np.float64)
+        dist, along = self._nearest_along(pts)
         mesh = self.obj.mesh
-        if mesh is None or self.inside_test != "winding":
-            dist, along = self._nearest_along(pts)
-            if mesh is not None and mesh.is_watertight:
-                inside = mesh.contains(pts)
-            else:
-                inside = along < 0
-            return np.where(inside, -dist, dist)
-        import igl
+        if mesh is not None and self.inside_test == "winding":
+            import igl
 
-        V, F = np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
-        dist = np.sqrt(igl.point_mesh_squared_distance(pts, V, F)[0])
-        inside = igl.fast_winding_number(V, F, pts) > INSIDE_WINDING_NUMBER
+            w = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
+                                        np.asarray(mesh.faces, dtype=np.int64), pts)
+            inside = w > INSIDE_WINDING_NUMBER
+        elif mesh is not None and mesh.is_watertight:
+            inside = mesh.contains(pts)
+        else:
+            inside = along < 0
         return np.where(inside, -dist, dist)
 
     def _nearest_along(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
