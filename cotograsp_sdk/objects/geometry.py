@@ -230,12 +230,22 @@ class ObjectGeometry:
         Farther points (where a kd-tree query of the dense samples is slow) take the exact
         distance to the mesh's triangles (libigl), or for a point cloud the distance to every
         FAR_SUBSAMPLE-th sample; `along` is their offset along that nearest sample's normal."""
-        d, i = self._tree.query(pts, workers=_workers(len(pts)), distance_upper_bound=FAR_QUERY_M)
+        # The coarse samples first: a point farther from them than FAR_QUERY_M plus their
+        # covering radius (the farthest any dense sample lies from a coarse one) is farther than
+        # FAR_QUERY_M from every dense sample, so the bounded query below would find nothing for
+        # it. Leaving those out of it gives the same values and spares it 3/4 of a grid's nodes.
+        coarse = self.samples[::FAR_SUBSAMPLE]
+        coarse_tree = cKDTree(coarse)
+        d_coarse, j = coarse_tree.query(pts, workers=_workers(len(pts)))
+        cover = float(coarse_tree.query(self.samples, workers=_workers(len(self.samples)))[0].max())
+        d, i = np.full(len(pts), np.inf), np.zeros(len(pts), dtype=np.int64)
+        maybe = d_coarse <= FAR_QUERY_M + cover
+        d[maybe], i[maybe] = self._tree.query(pts[maybe], workers=_workers(int(maybe.sum())),
+                                              distance_upper_bound=FAR_QUERY_M)
         far = ~np.isfinite(d)
         if far.any():
-            coarse = self.samples[::FAR_SUBSAMPLE]
-            d_far, j = cKDTree(coarse).query(pts[far], workers=_workers(int(far.sum())))
-            i[far] = j * FAR_SUBSAMPLE
+            i[far] = j[far] * FAR_SUBSAMPLE
+            d_far = d_coarse[far]
             mesh = self.obj.mesh
             if mesh is not None:
                 import igl
