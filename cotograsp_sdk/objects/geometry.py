@@ -134,9 +134,13 @@ def _convex_pieces(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
     if not pieces or len(pieces) > VHACD_PARAMS["maxConvexHulls"]:
         return []
     for piece in pieces:
-        if not piece.is_watertight or _facet_planes(piece.vertices) is None:
+        if not piece.is_watertight:
             return []
-        if abs(piece.volume) < CONVEX_PIECE * ConvexHull(piece.vertices).volume:
+        try:
+            hull_volume = ConvexHull(piece.vertices).volume
+        except QhullError:  # flat: no volume
+            return []
+        if abs(piece.volume) < CONVEX_PIECE * hull_volume:
             return []
     return pieces
 
@@ -234,10 +238,8 @@ class ObjectGeometry:
         # covering radius (the farthest any dense sample lies from a coarse one) is farther than
         # FAR_QUERY_M from every dense sample, so the bounded query below would find nothing for
         # it. Leaving those out of it gives the same values and spares it 3/4 of a grid's nodes.
-        coarse = self.samples[::FAR_SUBSAMPLE]
-        coarse_tree = cKDTree(coarse)
+        coarse_tree, cover = self._coarse_samples
         d_coarse, j = coarse_tree.query(pts, workers=_workers(len(pts)))
-        cover = float(coarse_tree.query(self.samples, workers=_workers(len(self.samples)))[0].max())
         d, i = np.full(len(pts), np.inf), np.zeros(len(pts), dtype=np.int64)
         maybe = d_coarse <= FAR_QUERY_M + cover
         d[maybe], i[maybe] = self._tree.query(pts[maybe], workers=_workers(int(maybe.sum())),
@@ -256,6 +258,13 @@ class ObjectGeometry:
         along = ((pts - self.samples[i]) * self.sample_normals[i]).sum(1)
         near = d < PLANE_DISTANCE_SPACINGS * self.sample_spacing_m
         return np.where(near, np.abs(along), d), along
+
+    @cached_property
+    def _coarse_samples(self) -> tuple[cKDTree, float]:
+        """A kd-tree of every FAR_SUBSAMPLE-th dense sample and its covering radius (metres: the
+        farthest any dense sample lies from its nearest coarse one)."""
+        tree = cKDTree(self.samples[::FAR_SUBSAMPLE])
+        return tree, float(tree.query(self.samples, workers=_workers(len(self.samples)))[0].max())
 
     # -- queries ---------------------------------------------------------------------
     def signed_distance(self, points: Tensor) -> Tensor:
