@@ -73,11 +73,13 @@ CONVEX_AS_HULL = 0.95
 #: and its *_vhacd files are convex decompositions already). A piece counts as convex when its
 #: volume is at least this share of its hull's (float slack; those pieces measure 1.0000).
 CONVEX_PIECE = 0.999
-#: 5: meshes of convex pieces collide as their pieces (4: VHACD of them);
+#: 6: as 5 (5 was also, for two commits, SDF grids from the exact triangle distance, since
+#: reverted; 6 keeps such grids from being served); 5: meshes of convex pieces collide as their
+#: pieces (4: VHACD of them);
 #: 4: SDF nodes over FAR_QUERY_M from the surface from the exact mesh distance (3: only
 #: experiments with other FAR_QUERY_M); 2: SDF signs from the winding number (1: ray parity /
 #: nearest normal); convex parts by VHACD in process (1: PyBullet's VHACD).
-CACHE_VERSION = 5
+CACHE_VERSION = 6
 
 
 def _workers(queries: int) -> int:
