@@ -95,6 +95,22 @@ def test_non_watertight_mesh_and_point_cloud(tmp_path):
     assert geo.signed_distance(torch.zeros(1, 3)) < -0.02
 
 
+def test_the_sdf_sign_is_the_winding_number_everywhere_in_the_grid():
+    """The winding number is evaluated only inside the mesh's bounding box; its naive twin, the
+    winding number of every node, gives the same signs (the open mug, whose winding number is
+    fractional near its rim)."""
+    import igl
+
+    mug = ObjectGeometry(load_object(pybullet_data_dir() / "objects" / "mug.obj"), resolution=TEST_RES, use_cache=False)
+    lo, hi = mug.sdf.origin.numpy(), mug.sdf.origin.numpy() + mug.sdf.spacing * (TEST_RES - 1)
+    pts = np.random.default_rng(0).uniform(lo, hi, (20_000, 3))
+    mesh = mug.obj.mesh
+    naive = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
+                                    np.asarray(mesh.faces, dtype=np.int64), pts) > 0.5
+    assert 0.02 < naive.mean() < 0.5  # the test sees both signs
+    assert np.array_equal(mug.signed_distance_without_grid(pts) < 0, naive)
+
+
 def test_preprocessing_is_cached_on_disk(sphere_file, monkeypatch, tmp_path):
     monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
     first = ObjectGeometry(load_object(sphere_file), resolution=TEST_RES)

@@ -391,3 +391,20 @@ def test_the_fused_sdf_and_depth_lookup_equals_the_two_lookups(ball):
     (g_fused,) = torch.autograd.grad((sdf + 2 * depth).sum(), p)
     (g_apart,) = torch.autograd.grad((geo.signed_distance(p) + 2 * geo.physics_depth_grid.query(p)).sum(), p)
     assert torch.allclose(g_fused, g_apart, atol=1e-5)
+
+
+def test_penetration_depth_equals_its_lookup_of_every_point(ball):
+    """penetration_depth looks up only the points near the object; its naive twin looks up every
+    point. Same values and same gradients, bit for bit, on points inside, near and far away."""
+    obj, geo = ball
+    gen = torch.Generator().manual_seed(0)
+    p = ((torch.rand(2, 3000, 3, generator=gen) - 0.5) * 0.3).requires_grad_(True)  # 15 cm: most far away
+    depth = geo.penetration_depth(p)
+    sdf, parts = geo.signed_distance_and_physics_depth(p)
+    naive = torch.maximum(torch.relu(-sdf), parts)
+    assert torch.equal(depth, naive) and (depth > 0).any()
+    lo, hi = geo._penetrable_box
+    assert ((p < lo) | (p > hi)).any(-1).float().mean() > 0.5  # the test exercises the skipped points
+    (g,) = torch.autograd.grad((depth ** 2).sum(), p)
+    (g_naive,) = torch.autograd.grad((naive ** 2).sum(), p)
+    assert torch.equal(g, g_naive) and g.abs().sum() > 0

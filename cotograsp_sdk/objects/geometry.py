@@ -55,6 +55,9 @@ DEPTH_GRID_CHUNK = 5_000
 #: Grid nodes this far outside the hull of the convex parts (metres) still get their depth
 #: computed: float slack on the hull test, far below a grid cell.
 HULL_TOLERANCE_M = 1e-6
+#: penetration_depth's box around the object's inside nodes is this many grid cells wider
+#: than they reach: a trilinear lookup reads nodes up to one cell away; the rest is float slack.
+PENETRABLE_BOX_CELLS = 1.01
 #: kd-tree queries of at least this many points use every core (see _workers).
 PARALLEL_QUERY_FROM = 10_000
 #: Generalised winding number above which a point is inside a mesh (1 inside a closed
@@ -221,9 +224,13 @@ class ObjectGeometry:
         if mesh is not None and self.inside_test == "winding":
             import igl
 
-            w = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
-                                        np.asarray(mesh.faces, dtype=np.int64), pts)
-            inside = w > INSIDE_WINDING_NUMBER
+            # Outside the mesh's bounding box nothing is inside it: most of a grid's nodes (its
+            # padding) skip the winding number, 0.3 of the 0.9 s a dev mesh's grid took.
+            boxed = np.all((pts >= mesh.bounds[0]) & (pts <= mesh.bounds[1]), axis=1)
+            inside = np.zeros(len(pts), dtype=bool)
+            inside[boxed] = igl.fast_winding_number(np.asarray(mesh.vertices, dtype=np.float64),
+                                                    np.asarray(mesh.faces, dtype=np.int64),
+                                                    pts[boxed]) > INSIDE_WINDING_NUMBER
         elif mesh is not None and mesh.is_watertight:
             inside = mesh.contains(pts)
         else:
@@ -284,6 +291,32 @@ class ObjectGeometry:
     @cached_property
     def _sdf_and_depth(self) -> SDFGrid:
         return SDFGrid(torch.stack([self.sdf.values, self.physics_depth_grid.values]), self.sdf.origin, self.sdf.spacing)
+
+    def penetration_depth(self, points: Tensor) -> Tensor:
+        """(..., 3) centred-frame points -> (...) how deep each lies inside the object (metres, 0
+        outside): inside the mesh (-SDF) or inside the convex parts PyBullet collides with,
+        whichever is deeper (the optimiser's E_pen). Differentiable in `points`. Only the points
+        in _penetrable_box are looked up: elsewhere every grid node a lookup would read is
+        outside both, so the depth is exactly 0 with a zero gradient, as the lookup would give.
+        Most of a hand's surface is there (over 90 % of it in the optimiser's batches)."""
+        lo, hi = self._penetrable_box
+        near = ((points >= lo) & (points <= hi)).all(-1)
+        sdf, depth = self.signed_distance_and_physics_depth(points[near])
+        return torch.zeros(points.shape[:-1], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
+
+    @cached_property
+    def _penetrable_box(self) -> tuple[Tensor, Tensor]:
+        """(3,), (3,) corners (metres, centred frame) of the box around every grid node inside the
+        mesh or the convex parts (SDF <= 0 or depth > 0), widened by one cell and a little: a
+        point outside it has none of those nodes among the 8 that trilinear lookup reads."""
+        sdf, depth = self._sdf_and_depth.values
+        nodes = torch.nonzero((sdf <= 0) | (depth > 0)).to(torch.float32)
+        if len(nodes) == 0:  # nothing has volume: no point can be inside
+            return torch.full((3,), float("inf")), torch.full((3,), -float("inf"))
+        widen = PENETRABLE_BOX_CELLS * self.sdf.spacing
+        origin = self.sdf.origin
+        return (origin + nodes.amin(0) * self.sdf.spacing - widen,
+                origin + nodes.amax(0) * self.sdf.spacing + widen)
 
     def signed_distance_and_gradient(self, points: Tensor) -> tuple[Tensor, Tensor]:
         p = points.detach().clone().requires_grad_(True)

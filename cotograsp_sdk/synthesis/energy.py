@@ -122,7 +122,7 @@ class GraspEnergy:
         # Object SDF at the sub-sampled hand points (object frame), metres.
         Hs, zs = H[:, self.every], zone[self.every]
         Ho = (Hs - t) @ R
-        sdf, parts_depth = self.geo.signed_distance_and_physics_depth(Ho)  # (B, N/stride) each
+        sdf = self.geo.signed_distance(Ho)  # (B, N/stride)
         # E_pen: depth inside the mesh or inside the convex parts PyBullet collides with (which
         # fill cavities), summed over the sub-sampled handprint, or with whole_surface over every
         # link's whole surface. The handprint holds only the surface that faces the grasp; the
@@ -131,10 +131,9 @@ class GraspEnergy:
         # E_touch pulling more of the hand onto the object, more held (results.md).
         if self.whole_surface:
             Xo = (hand.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
-            sdf_x, parts_depth_x = self.geo.signed_distance_and_physics_depth(Xo)
+            e_pen = self.geo.penetration_depth(Xo).sum(-1)
         else:
-            sdf_x, parts_depth_x = sdf, parts_depth
-        e_pen = torch.maximum(torch.relu(-sdf_x), parts_depth_x).sum(-1)
+            e_pen = self.geo.penetration_depth(Ho).sum(-1)
         # E_touch: each requested zone's nearest (sub-sampled) point onto the object, squared
         # (m^2). E_dist pulls a zone to one predicted point; a zone that cannot reach it stops
         # short, and the recogniser, which asks only that the zone touch, reads it as missing.
