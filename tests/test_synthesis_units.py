@@ -50,6 +50,24 @@ def ball(tmp_path_factory):
     return obj, ObjectGeometry(obj, resolution=40, use_cache=False)
 
 
+def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch, tmp_path):
+    """A topology's collision-free configurations are drawn once per hand (seconds) and cached;
+    a second sampler, in a fresh process as far as it knows, reads them and gets the same
+    sub-workspace without drawing."""
+    import cotograsp_sdk.synthesis.pose_sampling as pose_sampling
+
+    monkeypatch.setenv("COTO_HOME", str(tmp_path))
+    hand = load_hand("allegro")
+    zones = frozenset(hand.topology("M3").zones)
+    first = PoseSampler(hand, seed=0).sub_workspace(zones)
+    assert len(list((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npy"))) == 1
+
+    def no_draw(*args, **kwargs):
+        raise AssertionError("drew the configurations again")
+    monkeypatch.setattr(pose_sampling, "sample_collision_free", no_draw)
+    assert np.array_equal(PoseSampler(hand, seed=5).sub_workspace(zones), first)
+
+
 @pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
 def test_palm_free_pose_respects_the_yaml_constraints(hand_name, ball):
     hand = load_hand(hand_name)

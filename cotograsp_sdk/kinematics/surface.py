@@ -29,6 +29,18 @@ MAX_SURFACE_SAMPLES = 2_000_000
 PENETRATION_SAMPLE_SPACING_M = 0.005
 #: Configurations tested per chunk (bounds the near-pair distance tensors to a few hundred MB).
 SELF_COLLISION_CHUNK = 256
+#: Each link's self-collision samples are also split into this many slices along the link's
+#: long axis, each with its bounding sphere: a pair whose slices all stay apart skips the
+#: point-to-point test. A finger link's one sphere overlaps its neighbour's at every pose; on
+#: the Shadow hand 36 of 118 pairs per random configuration needed the 64 x 64 test, and
+#: sampling the 2,000 configurations of a topology's sub-workspace took 2.9 s. Must divide
+#: SELF_COLLISION_POINTS_PER_LINK.
+SELF_COLLISION_SLICES = 8
+#: A pair is skipped only when its slices stay apart by this much more than min_distance_m
+#: (metres): far above float32 error of the distances, so the test's verdicts are unchanged.
+SELF_COLLISION_SKIP_SLACK_M = 1e-5
+if SELF_COLLISION_POINTS_PER_LINK % SELF_COLLISION_SLICES:
+    raise ValueError("SELF_COLLISION_SLICES must divide SELF_COLLISION_POINTS_PER_LINK")
 
 
 @dataclass
@@ -137,6 +149,7 @@ class SelfCollision:
                 p = np.concatenate([p, extra])
             pts.append(p[:SELF_COLLISION_POINTS_PER_LINK])
         self.points = torch.tensor(np.stack(pts), dtype=hand.dtype)  # (G, P, 3) link frames
+        self.slice_centre, self.slice_radius = _slice_spheres(self.points)  # (G, S, 3) link frames, (G, S) metres
         self.link_idx = torch.tensor([hand.link_names.index(n) for n in names])
         ignored = {frozenset(p) for p in hand.spec.self_collision.ignore_pairs}
         geometric_parent = {}
@@ -167,11 +180,15 @@ class SelfCollision:
                 near = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1) < reach  # (b, n_pairs)
                 hit = torch.zeros_like(near)
                 bi, pi = torch.nonzero(near, as_tuple=True)
+                ga, gb = self.pairs[pi, 0], self.pairs[pi, 1]
+                # Pairs whose bounding spheres overlap: their slices' spheres next, then only
+                # the pairs with slices that come near get the point-to-point test.
+                sa, sb = _moved(T, bi, ga, self.slice_centre), _moved(T, bi, gb, self.slice_centre)  # (n, S, 3)
+                apart = (torch.cdist(sa, sb) - self.slice_radius[ga][:, :, None] - self.slice_radius[gb][:, None]).amin(dim=(-1, -2))
+                test = apart <= self.min_distance_m + SELF_COLLISION_SKIP_SLACK_M
+                bi, pi, ga, gb = bi[test], pi[test], ga[test], gb[test]
                 if len(bi):
-                    # Only pairs whose bounding spheres overlap get the point-to-point test.
-                    ga, gb = self.pairs[pi, 0], self.pairs[pi, 1]
-                    pa = (T[bi, ga, None, :3, :3] @ self.points[ga][..., None]).squeeze(-1) + T[bi, ga, None, :3, 3]
-                    pb = (T[bi, gb, None, :3, :3] @ self.points[gb][..., None]).squeeze(-1) + T[bi, gb, None, :3, 3]
+                    pa, pb = _moved(T, bi, ga, self.points), _moved(T, bi, gb, self.points)  # (n, P, 3)
                     hit[bi, pi] = torch.cdist(pa, pb).amin(dim=(-1, -2)) < self.min_distance_m
                 out.append(hit)
         return torch.cat(out)
@@ -184,3 +201,21 @@ class SelfCollision:
         """The colliding link-name pairs of one configuration q (D,)."""
         hits = self.colliding_pairs(q[None])[0]
         return [(self.link_names[int(i)], self.link_names[int(j)]) for i, j in self.pairs[hits]]
+
+
+def _moved(T: Tensor, config: Tensor, link: Tensor, points: Tensor) -> Tensor:
+    """Link-frame points (G, P, 3) of links `link` (n,) moved by T (b, G, 4, 4) of
+    configurations `config` (n,): (n, P, 3) palm frame."""
+    return torch.bmm(points[link], T[config, link, :3, :3].transpose(1, 2)) + T[config, link, None, :3, 3]
+
+
+def _slice_spheres(points: Tensor) -> tuple[Tensor, Tensor]:
+    """Per link (points (G, P, 3), link frame) SELF_COLLISION_SLICES equal slices of its
+    points along its principal axis: their centres (G, S, 3) and bounding radii (G, S), metres."""
+    centred = points - points.mean(1, keepdim=True)
+    axis = torch.linalg.svd(centred, full_matrices=False).Vh[:, 0]  # (G, 3)
+    order = (centred @ axis[:, :, None]).squeeze(-1).argsort(1)  # (G, P)
+    sliced = torch.gather(points, 1, order[..., None].expand(-1, -1, 3)).view(
+        len(points), SELF_COLLISION_SLICES, -1, 3)  # (G, S, P/S, 3)
+    centre = sliced.mean(2)
+    return centre, (sliced - centre[:, :, None]).norm(dim=-1).amax(2)

@@ -21,22 +21,29 @@ Returns T_palm_object: the object's centred frame -> the palm frame (4x4).
 
 from __future__ import annotations
 
+import hashlib
+import json
+
 import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 import torch
+from torch import Tensor
 
 from cotograsp_sdk.zones import PALM_ZONE_IDS, ZONES
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import sample_collision_free
+from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.kinematics.surface import SELF_COLLISION_POINTS_PER_LINK
+from cotograsp_sdk.paths import cache_dir
 from cotograsp_sdk.ops.sampling import voxel_downsample
 
 #: Configurations whose handprints make up a template's sub-workspace. Runs are seeded, so
 #: every run of a topology samples poses from the same draw: 2000 (was 400) give 20 % more
 #: points for Allegro M3, and on the iteration cells strict SR 40.6 -> 49.0 % (Allegro) and
-#: 6.2 -> 6.2 % (Shadow), at 0.8-1.2 s (Allegro) / 2.5-2.7 s (Shadow) once per topology and
-#: process (docs/results.md).
+#: 6.2 -> 6.2 % (Shadow) (docs/results.md). Drawn once per hand and topology, then cached
+#: (_configurations): about 0.5 s (Allegro) / 1.2 s (Shadow) the first time.
 SUB_WORKSPACE_CONFIGS = 2000
 #: Voxel of the sub-workspace (seed: ~5 mm).
 SUB_WORKSPACE_VOXEL_M = 0.005
@@ -97,8 +104,7 @@ class PoseSampler:
         # Its own generator per zone set (seeded by the set's bitmask): the sub-workspace of a
         # topology must not depend on which topologies this sampler served before (a bench
         # worker's order of units), or the same seed gives other grasps.
-        gen = torch.Generator().manual_seed(sum(1 << z for z in zones))
-        q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS, gen)
+        q = self._configurations(zones)
         with torch.no_grad():
             H = self.hand.handprint.at(self.hand.model, q, normals=False)  # (C, N, 3)
         zone = self.hand.handprint.zone
@@ -109,6 +115,30 @@ class PoseSampler:
         part = np.array([ZONES[int(z)][1] for z in zone])
         self._configs[zones] = q.numpy()
         self._parts[zones] = np.stack([H[:, torch.from_numpy(part == p) & mask].mean(1).numpy() for p in parts], axis=1)
+
+    def _configurations(self, zones: frozenset[int]) -> Tensor:
+        """(SUB_WORKSPACE_CONFIGS, D) radians: the self-collision-free configurations of a zone
+        set's sub-workspace, drawn by its own generator and kept in the cache, keyed by what they
+        depend on (drawing them took 0.5-1.2 s per topology and process)."""
+        seed = sum(1 << z for z in zones)
+        key = json.dumps({"spec": self.hand.model.embodiment.spec_hash, "seed": seed, "n": SUB_WORKSPACE_CONFIGS,
+                          "points_per_link": SELF_COLLISION_POINTS_PER_LINK}, sort_keys=True)
+        path = cache_dir() / "sub_workspaces" / f"{self.hand.spec.name}-{hashlib.sha256(key.encode()).hexdigest()[:16]}.npy"
+        if path.is_file():
+            try:
+                q = torch.from_numpy(np.load(path))
+                if q.shape == (SUB_WORKSPACE_CONFIGS, self.hand.model.dof):
+                    return q
+            except (OSError, ValueError):  # unreadable or cut short: drawn again below
+                pass
+        q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS,
+                                     torch.Generator().manual_seed(seed))
+
+        def write(tmp: str) -> None:
+            with open(tmp, "wb") as f:
+                np.save(f, q.numpy())
+        atomic_write(path, write)
+        return q
 
     def _in_bounds(self, pts: np.ndarray) -> np.ndarray:
         """(V,) bool: palm-frame points inside the YAML's workspace ball, in front of the palm

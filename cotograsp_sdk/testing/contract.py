@@ -25,6 +25,7 @@ __all__ = [
     "test_contract_convention_palm_direction",
     "test_contract_named_poses_are_collision_free",
     "test_contract_self_collision_detects_overlap",
+    "test_contract_self_collision_skips_only_pairs_that_are_apart",
     "test_contract_small_workspace",
     "test_contract_pybullet_named_poses_without_self_overlap",
 ]
@@ -94,6 +95,18 @@ def test_contract_self_collision_detects_overlap(hand):
     q = hand.model.random_q(512, torch.Generator().manual_seed(2))
     rate = hand.collision.collides(q).float().mean()
     assert 0.0 < rate < 1.0
+
+
+def test_contract_self_collision_skips_only_pairs_that_are_apart(hand):
+    """The self-collision test skips link pairs by bounding spheres (whole links, then slices);
+    its naive twin tests every pair point to point. Same verdicts on random configurations."""
+    col = hand.collision
+    q = hand.model.random_q(64, torch.Generator().manual_seed(3))
+    T = hand.model.link_transforms(q)[:, col.link_idx]  # (B, G, 4, 4)
+    P = (T[:, :, None, :3, :3] @ col.points[None, :, :, :, None]).squeeze(-1) + T[:, :, None, :3, 3]  # (B, G, P, 3)
+    naive = torch.stack([torch.cdist(P[:, i], P[:, j]).amin(dim=(-1, -2)) < col.min_distance_m
+                         for i, j in col.pairs.tolist()], dim=1)  # (B, pairs)
+    assert naive.any() and torch.equal(col.colliding_pairs(q), naive)
 
 
 def test_contract_small_workspace(hand):
