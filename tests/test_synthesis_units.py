@@ -11,7 +11,8 @@ from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
-from cotograsp_sdk.synthesis.force_closure import contact_wrenches, is_force_closure, project_zone_barycentres
+from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, contacts_in_force_closure, is_force_closure,
+                                                  project_zone_barycentres)
 from cotograsp_sdk.synthesis.pose_sampling import PALM_STANDOFF_M, PoseSampler
 
 
@@ -31,6 +32,21 @@ def test_no_force_closure_all_on_one_side_or_two_points():
     assert not is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
     p, n = _sphere_contacts([0, 180])  # point contacts cannot resist torque about their axis
     assert not is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+
+
+def test_the_halved_cones_first_give_the_full_tests_verdict():
+    """contacts_in_force_closure tests every other cone edge first; its naive twin, the full
+    test, agrees on random contact sets on a sphere (2-12 contacts, both verdicts present)."""
+    rng = np.random.default_rng(0)
+    verdicts = []
+    for _ in range(150):
+        k = int(rng.integers(2, 13))
+        p, n = _sphere_contacts(rng.uniform(0, 360, k))
+        p[:, 2] = rng.uniform(-0.01, 0.01, k)  # off the equator: not all torques about one axis
+        full = is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+        assert contacts_in_force_closure(p, n, 0.04) == full
+        verdicts.append(full)
+    assert 0 < sum(verdicts) < len(verdicts)
 
 
 def test_barycentres_far_from_the_object_are_dropped():

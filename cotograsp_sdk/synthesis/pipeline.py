@@ -26,7 +26,7 @@ from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
-from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, distinct_contacts, is_force_closure,
+from cotograsp_sdk.synthesis.force_closure import (contacts_in_force_closure, distinct_contacts,
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
@@ -233,7 +233,7 @@ class GraspSynthesizer:
         if distinct_contacts(P) < 3:  # point contacts with friction need 3 non-coincident ones in 3-D
             return False
         N = np.stack(list(normals.values()))
-        return is_force_closure(contact_wrenches(P, N, np.zeros(3), float(obj.extents.max()) / 2))
+        return contacts_in_force_closure(P, N, float(obj.extents.max()) / 2)
 
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[GraspRecord]:
         """Optimise the accepted candidates in one batch (every start; per candidate the start of
