@@ -19,5 +19,5 @@ def local_hands_dir() -> Path:
 
 
 def cache_dir() -> Path:
-    """Derived data (workspaces, object preprocessing), safe to delete."""
+    """Derived data (workspaces, object preprocessing, sub-workspace draws), safe to delete."""
     return coto_home() / "cache"
