@@ -128,7 +128,7 @@ class PoseSampler:
             try:
                 q = torch.from_numpy(np.load(path))
                 if q.shape == (SUB_WORKSPACE_CONFIGS, self.hand.model.dof):
-                    return q
+                    return q.to(self.hand.model.device)
             except (OSError, ValueError):  # unreadable or cut short: drawn again below
                 pass
         q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS,
@@ -136,7 +136,7 @@ class PoseSampler:
 
         def write(tmp: str) -> None:
             with open(tmp, "wb") as f:
-                np.save(f, q.numpy())
+                np.save(f, q.cpu().numpy())
         atomic_write(path, write)
         return q
 
