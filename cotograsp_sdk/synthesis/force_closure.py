@@ -80,9 +80,10 @@ def contacts_in_force_closure(points: np.ndarray, inward_normals: np.ndarray, ra
     closure with FRICTION_MU cones of FRICTION_EDGES edges. Every other edge of each cone is
     tested first: those wrenches are a subset of the full set, so their hull lies inside the full
     hull, and if it holds a ball about the origin so does the full one; only when it does not is
-    the full set's hull built. The verdict is the full test's; a power grasp's 15-18 contacts
-    took 50 ms per 6-D hull, its halved cones 9 ms, and on the dev requests measured, every full
-    pass also passed halved."""
+    the full set's hull built. The verdict is the full test's, except where Qhull fails on the
+    full set and not on the halved one (once in the dev run: Allegro random_014 M8, halved radius
+    0.037, full hull refused), which is now the pass it is. A power grasp's 15-18 contacts took
+    50 ms per 6-D hull, its halved cones 9 ms."""
     wrenches = contact_wrenches(points, inward_normals, np.zeros(3), radius_m)
     halved = wrenches.reshape(len(points), FRICTION_EDGES, 6)[:, ::2].reshape(-1, 6)
     return is_force_closure(halved) or is_force_closure(wrenches)
