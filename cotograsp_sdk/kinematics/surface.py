@@ -149,6 +149,8 @@ class SelfCollision:
                 p = np.concatenate([p, extra])
             pts.append(p[:SELF_COLLISION_POINTS_PER_LINK])
         self.points = torch.tensor(np.stack(pts), dtype=hand.dtype)  # (G, P, 3) link frames
+        self.centre = self.points.mean(1)  # (G, 3) link frames: each link's bounding sphere ...
+        self.radius = (self.points - self.centre[:, None]).norm(dim=-1).amax(1)  # (G,) metres
         self.slice_centre, self.slice_radius = _slice_spheres(self.points)  # (G, S, 3) link frames, (G, S) metres
         self.link_idx = torch.tensor([hand.link_names.index(n) for n in names])
         ignored = {frozenset(p) for p in hand.spec.self_collision.ignore_pairs}
@@ -170,13 +172,11 @@ class SelfCollision:
     def colliding_pairs(self, q: Tensor) -> Tensor:
         """(B, n_pairs) bool: which checked link pairs are closer than the margin."""
         out = []
-        centre = self.points.mean(1)  # (G, 3) link frame
-        radius = (self.points - centre[:, None]).norm(dim=-1).amax(1)  # (G,) bounding spheres
-        reach = radius[self.pairs[:, 0]] + radius[self.pairs[:, 1]] + self.min_distance_m
+        reach = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]] + self.min_distance_m
         with torch.no_grad():
             for q_chunk in torch.split(q, SELF_COLLISION_CHUNK):
                 T = self.hand.link_transforms(q_chunk)[:, self.link_idx]  # (b, G, 4, 4)
-                c = (T[:, :, :3, :3] @ centre[None, :, :, None]).squeeze(-1) + T[:, :, :3, 3]
+                c = (T[:, :, :3, :3] @ self.centre[None, :, :, None]).squeeze(-1) + T[:, :, :3, 3]
                 near = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1) < reach  # (b, n_pairs)
                 hit = torch.zeros_like(near)
                 bi, pi = torch.nonzero(near, as_tuple=True)

@@ -101,7 +101,7 @@ class GraspEnergy:
         col = hand.collision
         self.pairs = col.pairs
         self.link_idx = col.link_idx
-        self.link_centre = col.points.mean(1)  # (G, 3) link-frame centroids of the collision samples
+        self.link_centre = col.centre  # (G, 3) link-frame centroids of the collision samples
         self.whole_surface = whole_surface
 
     def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
