@@ -69,7 +69,7 @@ def ball(tmp_path_factory):
 def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch, tmp_path):
     """A topology's collision-free configurations are drawn once per hand (seconds) and cached;
     a second sampler, in a fresh process as far as it knows, reads them and gets the same
-    sub-workspace without drawing."""
+    sub-workspace without drawing; a cache file cut short is drawn again."""
     import cotograsp_sdk.synthesis.pose_sampling as pose_sampling
 
     monkeypatch.setenv("COTO_HOME", str(tmp_path))
@@ -82,6 +82,12 @@ def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch,
         raise AssertionError("drew the configurations again")
     monkeypatch.setattr(pose_sampling, "sample_collision_free", no_draw)
     assert np.array_equal(PoseSampler(hand, seed=5).sub_workspace(zones), first)
+    monkeypatch.undo()  # a cut-short cache file is drawn again, to the same configurations
+    monkeypatch.setenv("COTO_HOME", str(tmp_path))
+    cached = next((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npy"))
+    cached.write_bytes(cached.read_bytes()[:100])
+    assert np.array_equal(PoseSampler(hand, seed=0).sub_workspace(zones), first)
+    assert np.load(cached).shape[0] == pose_sampling.SUB_WORKSPACE_CONFIGS
 
 
 @pytest.mark.parametrize("hand_name", ["allegro", "shadow"])
