@@ -19,7 +19,8 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking",
             "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
-ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking", "opposition_poses": "--opposition-poses"}
+ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
+            "rank_by_reach": "--reach-ranking", "opposition_poses": "--opposition-poses"}
 
 
 def register(sub) -> None:

@@ -117,6 +117,7 @@ class GraspRecord(RecordModel):
     engine_self_overlap_mm: Finite | None = None  # ... and between the hand's own links
     contact_imbalance: Finite | None = None  # 0..1, synthesis/stability.py: 0 = the contacts' pushes cancel
     contact_closure: Finite | None = None  # Ferrari-Canny of the per-finger contacts at friction 0.6; -1: not in force closure
+    fingers_in_reach: int | None = Field(None, ge=0)  # fingers within the physics closing's reach (synthesis/stability.py)
     simulation: dict[str, SimulationRecord] = {}  # protocol name -> outcome
 
     @field_validator("T_palm_objectfile", "T_palm_objectfile_approach")

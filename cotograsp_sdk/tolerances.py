@@ -23,6 +23,11 @@ FINAL_MAX_PENETRATION_M = 0.005
 #: links make the simulated hand explode (joint speeds at pybullet's clamp in one step).
 FINAL_MAX_SELF_OVERLAP_M = 0.002
 
+# -- physics check's closing (physics/simulate.py) -------------------------------------
+#: Fingers with a link this close to the object at the grasp close onto it (metres): in the
+#: dev grasps a thumb meant to touch was left 2-14 mm off; farther fingers are not part of the
+#: grasp. Synthesis ranks its grasps by how many fingers lie within it (synthesis/stability.py).
+CLOSING_REACH_M = 0.02
 # -- squeeze (execution aid, seed section J) -------------------------------------------
 #: Hand points within this distance of the surface (or inside) are the ones pushed inwards
 #: (metres): the contact gate, so exactly the contacts the recogniser counted squeeze.

@@ -400,6 +400,19 @@ def test_contact_imbalance_of_opposed_and_one_sided_contacts():
     assert PartContacts.of(points, zone, one_part, sdf, same).imbalance() == 1.0
 
 
+def test_fingers_in_reach_counts_fingers_not_points_nor_the_palm():
+    """A finger counts once however many of its points lie within the closing's 2 cm; a finger
+    just beyond it and the palm do not count."""
+    from cotograsp_sdk.synthesis.stability import fingers_in_reach
+    from cotograsp_sdk.tolerances import CLOSING_REACH_M
+
+    zone = torch.tensor([22, 22, 10, 14, 18, 3])  # thumb x2, index, middle, little; palm
+    sdf = torch.tensor([-0.001, 0.004, 0.019, CLOSING_REACH_M + 0.001, 0.05, 0.0])
+    assert fingers_in_reach(zone, sdf) == 2  # thumb, index
+    assert fingers_in_reach(zone, sdf, reach_m=0.03) == 3  # and the middle finger
+    assert fingers_in_reach(zone[5:], sdf[5:]) == 0  # the palm alone
+
+
 def test_part_force_closure_of_three_and_two_fingers_on_a_sphere():
     """One contact per finger (the deepest): thumb, index and middle 120 deg apart around a
     sphere are in force closure at friction 0.6; thumb and index alone cannot resist a torque

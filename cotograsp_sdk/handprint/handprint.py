@@ -54,14 +54,14 @@ class Handprint:
 
     def from_transforms(self, T: Tensor, normals: bool = True) -> Tensor:
         """Same as `at`, from link transforms T (B, L, 4, 4) already computed."""
-        B = T.shape[0]
-        out = torch.empty(B, self.num_points, 6 if normals else 3, dtype=T.dtype, device=T.device)
+        blocks = []  # per link (B, n, 3 or 6); joined once: the backward of cat only slices,
+        # where writing each block into one preallocated tensor copied its whole gradient per link
         for link, start, stop in self._segments:
             R = T[:, link, :3, :3]  # (B, 3, 3)
-            out[:, start:stop, :3] = torch.matmul(self.points[start:stop], R.transpose(1, 2)) + T[:, link, None, :3, 3]
-            if normals:
-                out[:, start:stop, 3:] = torch.matmul(self.normals[start:stop], R.transpose(1, 2))
-        return out
+            xyz = torch.matmul(self.points[start:stop], R.transpose(1, 2)) + T[:, link, None, :3, 3]
+            blocks.append(torch.cat([xyz, torch.matmul(self.normals[start:stop], R.transpose(1, 2))], -1)
+                          if normals else xyz)
+        return torch.cat(blocks, 1)
 
     def subset(self, every: int) -> "Handprint":
         """Every `every`-th point (a coarser handprint for inner loops; each zone keeps points)."""

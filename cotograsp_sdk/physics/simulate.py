@@ -29,6 +29,7 @@ from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
 from cotograsp_sdk.record import GraspRecord, SimulationRecord
+from cotograsp_sdk.tolerances import CLOSING_REACH_M
 
 #: Pre-grasp: each finger opened along the way from the grasp q to the hand's `open` pose,
 #: by the first of these fractions (0 = the grasp itself, 1 = fully open) at which PyBullet
@@ -58,10 +59,6 @@ REST_OVERLAP_IGNORED_M = 0.0001
 MIN_JOINT_EFFORT_NM = 0.1
 #: Joint speed limit (rad/s) for URDF joints that declare none (velocity="0").
 DEFAULT_MAX_JOINT_SPEED = 3.0
-#: Closing: fingers with a link this close to the object at the grasp close onto it (metres):
-#: in the dev grasps a thumb meant to touch was left 2-14 mm off; farther fingers are not
-#: part of the grasp.
-CLOSING_REACH_M = 0.02
 #: Each closing finger's target lies this far past the object's surface (metres): far enough
 #: that the torque cap, not the target, sets the force; close enough that a finger whose
 #: opposite one yields under a push stops within 1 cm (the success test allows 2 cm).

@@ -32,6 +32,8 @@ class SynthesisOptions(BaseModel):
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
                                                      "at friction 0.6 first, then by balance (synthesis/stability.py; "
                                                      "measured neutral, so off)")
+    rank_by_reach: bool = Field(False, description="rank the grasps with more fingers within the physics closing's "
+                                                   "2 cm first, then by balance (synthesis/stability.py)")
     whole_surface_penetration: bool = Field(True, description="E_pen over every link's whole surface, not only the "
                                                               "handprint's grasping side (which PyBullet's backs and "
                                                               "sides of the links went into)")
@@ -57,6 +59,7 @@ ABLATIONS: dict[str, dict] = {
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
+    "reach-ranking": {"rank_by_reach": True},
     "handprint-penetration": {"whole_surface_penetration": False},
     "opposition-poses": {"opposition_poses": True},
 }

@@ -30,7 +30,7 @@ from cotograsp_sdk.synthesis.force_closure import (contacts_in_force_closure, di
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.synthesis.stability import PartContacts
+from cotograsp_sdk.synthesis.stability import PartContacts, fingers_in_reach
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
 from cotograsp_sdk.topology.recognition import observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
@@ -143,8 +143,9 @@ class GraspSynthesizer:
             if not accepted:
                 break
             optimised = self._optimise(accepted, topo, geo, obj, stats)
-            if opt.rank_by_closure or opt.rank_by_balance:  # the most stable first (synthesis/stability.py)
+            if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance:  # the most stable first (stability.py)
                 optimised.sort(key=lambda g: ((g.contact_closure <= 0) if opt.rank_by_closure else False,
+                                              -g.fingers_in_reach if opt.rank_by_reach else 0,
                                               g.contact_imbalance if opt.rank_by_balance else 0.0))
             for g in optimised:
                 stats.final_checks += 1
@@ -280,7 +281,7 @@ class GraspSynthesizer:
         its energy terms (1,) each) and its record."""
         hand = self.hand
         T_b = T.double().numpy()  # T_palm_objectcentred after refinement
-        rec, pen, phys_pen, imbalance, closure = self._recognise(q, T_b, geo, float(obj.extents.max()) / 2)
+        rec, pen, phys_pen, imbalance, closure, in_reach = self._recognise(q, T_b, geo, float(obj.extents.max()) / 2)
         T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
         approach = np.eye(4)
         approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
@@ -315,6 +316,7 @@ class GraspSynthesizer:
             engine_self_overlap_mm=round(engine_self * 1000, 3),
             contact_imbalance=round(imbalance, 4),
             contact_closure=round(closure, 5),
+            fingers_in_reach=in_reach,
         )
 
     def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
@@ -350,16 +352,16 @@ class GraspSynthesizer:
     def _recognise(self, q, T_po, geo, radius_m: float):
         """Recognised topology (Hand.recognise, the one contact rule), deepest penetration
         (metres) into the mesh and into its convex parts (what PyBullet collides with), the
-        contact imbalance and the per-finger force-closure quality (synthesis/stability.py) of a
-        final grasp at joints q (D,), T_po = T_palm_objectcentred; radius_m (half the object's
-        largest extent) scales the torques."""
+        contact imbalance, the per-finger force-closure quality and the fingers within the
+        closing's reach (synthesis/stability.py) of a final grasp at joints q (D,), T_po =
+        T_palm_objectcentred; radius_m (half the object's largest extent) scales the torques."""
         Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition, penetration, imbalance share it
         touching = self.hand.contacts(Ho, geo)
         rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
         sdf, grad = geo.signed_distance_and_gradient(Ho)
         parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
         return (rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), parts.imbalance(),
-                parts.force_closure(radius_m))
+                parts.force_closure(radius_m), fingers_in_reach(self.hand.handprint.zone, sdf))
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,

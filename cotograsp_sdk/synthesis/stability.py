@@ -27,6 +27,7 @@ import torch
 from torch import Tensor
 
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, ferrari_canny
+from cotograsp_sdk.tolerances import CLOSING_REACH_M
 from cotograsp_sdk.zones import ZONES
 
 #: Friction of the per-part force-closure test: the strict protocol's 0.6, the grip it is meant to
@@ -71,3 +72,19 @@ class PartContacts:
         wrenches = contact_wrenches(self.points.detach().double().numpy(), self.inward.detach().double().numpy(),
                                     np.zeros(3), radius_m, mu=mu)
         return ferrari_canny(wrenches)
+
+
+def fingers_in_reach(zone: Tensor, signed_distance: Tensor, reach_m: float = CLOSING_REACH_M) -> int:
+    """How many fingers (hand parts but the palm) have a handprint point within reach_m of the
+    object (zone (N,) the points' zone ids, signed_distance (N,) the object's SDF there, metres):
+    the fingers the physics check's closing closes onto it. On the dev run (6f208b1... bea9cc4),
+    grasps with four or more closing fingers held under `strict` 181 of 248 times (Allegro) and
+    124 of 281 (Shadow), against 114 of 238 and 24 of 118 for the rest; within one topology too,
+    in most."""
+    near = signed_distance <= reach_m
+    parts = {p for _, p in ZONES.values()} - {"palm"}
+    count = 0
+    for part in parts:
+        ids = torch.tensor([z for z, (_, p) in ZONES.items() if p == part])
+        count += bool((near & torch.isin(zone, ids)).any())
+    return count

@@ -11,6 +11,7 @@ import torch
 
 from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.hand import Hand
+from cotograsp_sdk.kinematics.surface import transform_points
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, build_workspace
 from cotograsp_sdk.onboarding import validate
 from cotograsp_sdk.plugins.registry import get_embodiment
@@ -22,6 +23,7 @@ __all__ = [
     "test_contract_fk_is_differentiable",
     "test_contract_handprint_size_zones_and_normals",
     "test_contract_handprint_points_are_fixed_material_points",
+    "test_contract_link_blocks_move_as_each_point_by_its_link",
     "test_contract_convention_palm_direction",
     "test_contract_named_poses_are_collision_free",
     "test_contract_self_collision_detects_overlap",
@@ -74,6 +76,23 @@ def test_contract_handprint_points_are_fixed_material_points(hand):
         Tl = T[b, hp.link_index]
         local = ((H[b, :, :3] - Tl[:, :3, 3])[:, None, :] @ Tl[:, :3, :3]).squeeze(1)
         torch.testing.assert_close(local, hp.points, atol=1e-5, rtol=0)
+
+
+def test_contract_link_blocks_move_as_each_point_by_its_link(hand):
+    """Handprint.from_transforms moves each link's block of points at once (the optimiser's
+    inner loop); its naive twin moves every point by its own link's transform. Same points,
+    normals and gradients in q, for the handprint and the whole surface E_pen reads."""
+    for points in (hand.handprint, hand.surface):
+        q = hand.model.random_q(4, torch.Generator().manual_seed(2)).requires_grad_(True)
+        T = hand.model.link_transforms(q)
+        fast = points.from_transforms(T)
+        p, n = transform_points(T, points.points, points.link_index, points.normals)
+        naive = torch.cat([p, n], -1)
+        torch.testing.assert_close(fast, naive, atol=1e-6, rtol=0)
+        w = torch.randn(fast.shape, generator=torch.Generator().manual_seed(3))
+        (g_fast,) = torch.autograd.grad((fast * w).sum(), q, retain_graph=True)
+        (g_naive,) = torch.autograd.grad((naive * w).sum(), q)
+        torch.testing.assert_close(g_fast, g_naive, atol=1e-4, rtol=1e-4)
 
 
 def test_contract_convention_palm_direction(hand):
