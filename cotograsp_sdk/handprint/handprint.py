@@ -54,13 +54,14 @@ class Handprint:
 
     def from_transforms(self, T: Tensor, normals: bool = True) -> Tensor:
         """Same as `at`, from link transforms T (B, L, 4, 4) already computed."""
-        blocks = []  # per link (B, n, 3 or 6); joined once: the backward of cat only slices,
-        # where writing each block into one preallocated tensor copied its whole gradient per link
+        # Per link its rotation (transposed) and translation, as views taken in one op each: in
+        # the optimiser's inner loop the per-op cost, not the arithmetic, is what this takes.
+        Rt = T[..., :3, :3].transpose(-1, -2).unbind(1)  # L x (B, 3, 3)
+        t = T[..., None, :3, 3].unbind(1)  # L x (B, 1, 3)
+        blocks = []  # per link (B, n, 3 or 6), joined once: cat's backward only slices
         for link, start, stop in self._segments:
-            R = T[:, link, :3, :3]  # (B, 3, 3)
-            xyz = torch.matmul(self.points[start:stop], R.transpose(1, 2)) + T[:, link, None, :3, 3]
-            blocks.append(torch.cat([xyz, torch.matmul(self.normals[start:stop], R.transpose(1, 2))], -1)
-                          if normals else xyz)
+            xyz = torch.matmul(self.points[start:stop], Rt[link]) + t[link]
+            blocks.append(torch.cat([xyz, torch.matmul(self.normals[start:stop], Rt[link])], -1) if normals else xyz)
         return torch.cat(blocks, 1)
 
     def subset(self, every: int) -> "Handprint":
