@@ -304,3 +304,22 @@ def test_ddp_ranks_die_with_a_killed_coto_train(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def test_draws_decoded_as_they_are_read_are_predicts_draws(allegro):
+    """ContactPredictor.draws decodes DECODE_CHUNK draws at a time, when first read; its naive
+    twin, predict, decodes all at once. Same labels for every draw, read in any order, and the
+    generator left where predict leaves it (the next pose's draws are the same too)."""
+    from cotograsp_sdk.network.inference import DECODE_CHUNK, ContactPredictor
+
+    predictor = ContactPredictor(allegro)
+    pts = torch.rand(800, 3, generator=torch.Generator().manual_seed(1)) * 0.06 + torch.tensor([0.04, 0.0, 0.06])
+    normals = torch.nn.functional.normalize(torch.randn(800, 3, generator=torch.Generator().manual_seed(2)), dim=-1)
+    S = 3 * DECODE_CHUNK + 1
+    g_all, g_lazy = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
+    full = predictor.predict(pts, normals, ["M21"], S, g_all)
+    lazy = predictor.draws(pts, normals, "M21", S, g_lazy)
+    for s in [DECODE_CHUNK + 1, 0, S - 1, *range(S)]:
+        assert torch.equal(lazy.labels(s), full.labels[0, s]), s
+    assert len(lazy) == S and torch.equal(torch.randn(4, generator=g_all), torch.randn(4, generator=g_lazy))
+    assert (full.labels[0] > 0).any()  # the draws predict some contact, so equal labels are not all background

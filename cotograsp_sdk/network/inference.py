@@ -4,6 +4,8 @@
     pred = predictor.predict(points, normals, ["M3", "M21"], num_samples=8)
     pred.labels   # (T, S, W) zone id per workspace point (0 = no contact)
     pred.probs    # (T, S, W, C) class probabilities
+    draws = predictor.draws(points, normals, "M3", num_samples=20)  # decoded when read
+    draws.labels(0)   # (W,) = pred.labels[0, 0] for the same generator
 """
 
 from __future__ import annotations
@@ -87,19 +89,69 @@ class ContactPredictor:
             topologies: names ("M3", "F24", ...); num_samples: z draws per topology.
         """
         ids = [self.topologies.get(t).id for t in topologies]
-        n = self.cfg.num_input_points
         T, S = len(ids), num_samples
+        encoding, z = self._encode(points, outward_normals, ids, S, generator)
+        probs = self._probs(encoding.repeat(S), z).view(T, S, -1, self.cfg.num_classes)
+        return Prediction(ids, probs.argmax(-1), probs, self.workspace)
+
+    @torch.no_grad()
+    def draws(self, points: Tensor, outward_normals: Tensor, topology: str, num_samples: int,
+              generator: torch.Generator | None = None) -> "Draws":
+        """`predict` for one topology, its draws decoded only as they are read (Draws): the same
+        labels, the same generator draws. Arguments as in predict."""
+        tid = self.topologies.get(topology).id
+        encoding, z = self._encode(points, outward_normals, [tid], num_samples, generator)
+        return Draws(self, encoding, z)
+
+    def _encode(self, points, outward_normals, ids, S, generator):
+        """The encoding of the cloud per topology (T rows) and the T*S z draws (row-major)."""
+        n = self.cfg.num_input_points
         # The tokens depend on the cloud and the topology only: encode once per topology,
         # then decode S draws of z.
         pick = torch.randperm(len(points), generator=generator)[:n] if len(points) >= n else \
             torch.randint(len(points), (n,), generator=generator)
-        cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(T, -1, -1)
+        cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(len(ids), -1, -1)
         slots = torch.tensor([topology_index(int(i[1:])) for i in ids])
-        encoding = self.model.encode(cloud, slots, self.workspace).repeat(S)
-        z = torch.randn(T * S, self.cfg.latent_dim, generator=generator)
+        encoding = self.model.encode(cloud, slots, self.workspace)
+        z = torch.randn(len(ids) * S, self.cfg.latent_dim, generator=generator)
+        return encoding, z
+
+    def _probs(self, encoding, z: Tensor) -> Tensor:
+        """(B, W, C) class probabilities of B = len(z) draws (encoding: one row per draw)."""
         logits = self.model.decode(encoding, z)
         # Zones the hand does not have cannot be predicted (the topology's zones are not
         # imposed: whether the network respects them is what the label check tests).
         logits[..., ~self.hand_classes] = float("-inf")
-        probs = logits.softmax(-1).view(T, S, -1, self.cfg.num_classes)
-        return Prediction(ids, probs.argmax(-1), probs, self.workspace)
+        return logits.softmax(-1)
+
+
+#: z draws decoded together when synthesis reads them one by one. 90 % of the dev run's found
+#: grasps (791 of 880) came from the first draw of their pose, and the encoding (about 19 ms on
+#: one core) costs what decoding 4 draws does, 20 draws 37 ms.
+DECODE_CHUNK = 4
+
+
+class Draws:
+    """One topology's z draws on one object pose (ContactPredictor.draws), decoded DECODE_CHUNK
+    at a time when first read. Draw s has the labels predict(...).labels[0, s] has."""
+
+    def __init__(self, predictor: ContactPredictor, encoding, z: Tensor):
+        self._predictor, self._encoding, self._z = predictor, encoding, z  # z (S, latent)
+        self._labels: list[Tensor] = []  # (W,) long per decoded draw
+
+    def __len__(self) -> int:
+        return len(self._z)
+
+    @torch.no_grad()
+    def labels(self, s: int) -> Tensor:
+        """(W,) zone id per workspace point of draw s (0 = no contact)."""
+        while len(self._labels) <= s:
+            chunk = self._z[len(self._labels):len(self._labels) + DECODE_CHUNK]
+            self._labels.extend(self._predictor._probs(self._encoding.repeat(len(chunk)), chunk).argmax(-1))
+        return self._labels[s]
+
+    def contacts(self, s: int) -> dict[int, Tensor]:
+        """zone id -> (n, 3) predicted contact workspace points of draw s, palm frame."""
+        lab = self.labels(s)
+        workspace = self._predictor.workspace
+        return {int(z): workspace[lab == z] for z in torch.unique(lab) if int(z) != 0}

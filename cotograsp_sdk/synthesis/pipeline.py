@@ -181,14 +181,16 @@ class GraspSynthesizer:
             pts, nrm = cloud_p @ R.T + tr, cloud_n @ R.T
             stats.timings_s["pose_sampling"] += time.perf_counter() - t
             t = time.perf_counter()
-            if opt.use_network:
-                pred = self.predictor.predict(pts, nrm, [topo.id], opt.resample_budget, gen)
+            if opt.use_network:  # encoded now, its draws decoded as the loop below reads them
+                pred = self.predictor.draws(pts, nrm, topo.id, opt.resample_budget, gen)
             stats.timings_s["network"] += time.perf_counter() - t
             for s in range(draws):
                 t = time.perf_counter()
                 if opt.use_network:
-                    zones = zone_set(pred.labels[0, s])
-                    contacts = pred.contacts(0, s)
+                    labels, contacts = pred.labels(s), pred.contacts(s)
+                    stats.timings_s["network"] += time.perf_counter() - t
+                    t = time.perf_counter()
+                    zones = zone_set(labels)
                 else:
                     contacts = self._template_contacts(template, T_po, geo)
                     zones = set(contacts)
