@@ -34,6 +34,32 @@ def test_no_force_closure_all_on_one_side_or_two_points():
     assert not is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
 
 
+def test_contact_wrenches_equal_the_contact_by_contact_construction():
+    """contact_wrenches builds every cone at once; its naive twin builds one edge of one contact
+    at a time. Equal bit for bit (the verdicts at the hull's margin depend on the last bit),
+    normals near x (the other tangent branch) included."""
+    def naive(points, normals, centre, radius_m, mu, edges):
+        out = []
+        for p, n in zip(points, normals):
+            t1 = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n, t1)
+            for a in np.linspace(0, 2 * np.pi, edges, endpoint=False):
+                f = n + mu * (np.cos(a) * t1 + np.sin(a) * t2)
+                f /= np.linalg.norm(f)
+                out.append(np.concatenate([f, np.cross(p - centre, f) / radius_m]))
+        return np.asarray(out)
+
+    rng = np.random.default_rng(3)
+    for k in range(1, 40):
+        p, n = rng.normal(size=(k % 13 + 1, 3)) * 0.05, rng.normal(size=(k % 13 + 1, 3))
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        n[0] = [0.95, 0.1, np.sqrt(1 - 0.95 ** 2 - 0.1 ** 2)] if k % 3 == 0 else n[0]
+        mu, edges = (0.3, 8) if k % 2 else (0.6, 4)
+        assert np.array_equal(contact_wrenches(p, n, np.full(3, 0.01), 0.04, mu, edges),
+                              naive(p, n, np.full(3, 0.01), 0.04, mu, edges))
+
+
 def test_the_halved_cones_first_give_the_full_tests_verdict():
     """contacts_in_force_closure tests every other cone edge first; its naive twin, the full
     test, agrees on random contact sets on a sphere (2-12 contacts, both verdicts present)."""

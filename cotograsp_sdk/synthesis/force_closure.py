@@ -27,27 +27,23 @@ MAX_PROJECTION_M = 0.03
 INTERIOR_MARGIN = 1e-6
 
 
-def _tangents(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    a = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
-    t1 = np.cross(n, a)
-    t1 /= np.linalg.norm(t1)
-    return t1, np.cross(n, t1)
-
-
 def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
                      mu: float = FRICTION_MU, edges: int = FRICTION_EDGES) -> np.ndarray:
-    """(K * edges, 6) unit-force wrenches [f, (p - c) x f / radius] of K contacts."""
-    out = []
-    angles = np.linspace(0, 2 * np.pi, edges, endpoint=False)
-    for p, n in zip(points, inward_normals):
-        t1, t2 = _tangents(n)
-        for a in angles:
-            f = n + mu * (np.cos(a) * t1 + np.sin(a) * t2)
-            f /= np.linalg.norm(f)
-            out.append(np.concatenate([f, np.cross(p - centre, f) / radius_m]))
-    return np.asarray(out)
-
-
+    """(K * edges, 6) unit-force wrenches [f, (p - c) x f / radius] of K contacts (points (K, 3)
+    metres, inward unit normals (K, 3)), contact by contact, edge by edge."""
+    n = np.asarray(inward_normals, dtype=float).reshape(-1, 3)
+    # Tangents: the normal crossed with x, or with y where the normal is near x.
+    axis = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    t1 = np.cross(n, axis)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(n, t1)
+    # Scalar cos and sin: numpy's vectorised ones differ from them in the last bit, and a verdict
+    # at the hull's margin would follow.
+    cos, sin = np.array([(np.cos(a), np.sin(a)) for a in np.linspace(0, 2 * np.pi, edges, endpoint=False)]).T
+    f = n[:, None] + mu * (cos[None, :, None] * t1[:, None] + sin[None, :, None] * t2[:, None])  # (K, edges, 3)
+    f /= np.linalg.norm(f, axis=-1, keepdims=True)
+    torque = np.cross((np.asarray(points, dtype=float).reshape(-1, 3) - centre)[:, None], f) / radius_m
+    return np.concatenate([f, torque], -1).reshape(-1, 6)
 
 
 def distinct_contacts(points: np.ndarray) -> int:
