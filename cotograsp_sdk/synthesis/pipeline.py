@@ -142,16 +142,20 @@ class GraspSynthesizer:
                                                        hp, hull_n, gen, rng, stats)
             if not accepted:
                 break
-            optimised = self._optimise(accepted, topo, geo, obj, stats)
+            optimised, q, T = self._optimise(accepted, topo, geo, obj, stats)
+            order = list(range(len(optimised)))
             if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance:  # the most stable first (stability.py)
-                optimised.sort(key=lambda g: ((g.contact_closure <= 0) if opt.rank_by_closure else False,
-                                              -g.fingers_in_reach if opt.rank_by_reach else 0,
-                                              g.contact_imbalance if opt.rank_by_balance else 0.0))
-            for g in optimised:
+                order.sort(key=lambda i: ((optimised[i].contact_closure <= 0) if opt.rank_by_closure else False,
+                                          -optimised[i].fingers_in_reach if opt.rank_by_reach else 0,
+                                          optimised[i].contact_imbalance if opt.rank_by_balance else 0.0))
+            kept = []
+            for i in order:
+                g = optimised[i]
                 stats.final_checks += 1
                 stats.final_passed += g.checks.final_check
-                if (g.checks.final_check or not opt.final_check) and len(found) < num:
-                    found.append(g)
+                if (g.checks.final_check or not opt.final_check) and len(found) + len(kept) < num:
+                    kept.append(i)
+            found += self._squeezed([optimised[i] for i in kept], q[kept], T[kept], geo, stats)
             if progress is not None:
                 progress(len(found), num)
         if not found:
@@ -240,7 +244,8 @@ class GraspSynthesizer:
 
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[GraspRecord]:
         """Optimise the accepted candidates in one batch (every start; per candidate the start of
-        lowest energy is kept). Returns their records, final check filled in."""
+        lowest energy is kept). Returns their records (final check filled in; squeezed joints
+        added by _squeezed to those kept), joints (B, D) and T_palm_objectcentred (B, 4, 4)."""
         hand, opt = self.hand, self.options
         t = time.perf_counter()
         energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration,
@@ -270,15 +275,26 @@ class GraspSynthesizer:
         pick = torch.stack([torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()] for b in range(B)])
         q_best, T_best = q[pick], T_refined[pick]
         best_terms = {k: v[pick] for k, v in terms.items()}
-        q_squeeze = self._squeeze(q_best, torch.linalg.inv(T_best), geo, active)
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
-                            q_squeeze[b], row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
+                            row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
-        return out
+        return out, q_best, T_best
 
-    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, q_squeeze, start, iterations, stats) -> GraspRecord:
+    def _squeezed(self, records: list[GraspRecord], q: torch.Tensor, T_po: torch.Tensor, geo, stats) -> list[GraspRecord]:
+        """The kept records (joints q (K, D), T_po (K, 4, 4) T_palm_objectcentred) with their
+        squeezed joints: computed for these only, not every optimised candidate (each row's
+        squeeze is the same alone as in any batch)."""
+        if not records:
+            return []
+        t = time.perf_counter()
+        q_squeeze = self._squeeze(q, torch.linalg.inv(T_po), geo)
+        stats.timings_s["optimisation"] += time.perf_counter() - t
+        return [r.model_copy(update={"squeezed_joints": self.hand.model.joint_dict(qs.numpy())})
+                for r, qs in zip(records, q_squeeze)]
+
+    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, start, iterations, stats) -> GraspRecord:
         """The final check of one optimised grasp (joints q (D,), T = T_palm_objectcentred (4, 4),
         its energy terms (1,) each) and its record."""
         hand = self.hand
@@ -298,7 +314,6 @@ class GraspSynthesizer:
             requested_topology=topo.id,
             T_palm_objectfile=T_file.tolist(),
             joints=hand.model.joint_dict(q.numpy()),
-            squeezed_joints=hand.model.joint_dict(q_squeeze.numpy()),
             pregrasp_joints=hand.model.joint_dict(hand.model.pose("open").numpy()),
             # The palm backed off along its normal: objects appear shifted along +palm_direction.
             T_palm_objectfile_approach=(approach @ T_file).tolist(),
@@ -328,7 +343,7 @@ class GraspSynthesizer:
             self._probe = HandSimulator(self.hand)
         return self._probe.static_overlaps(q, T_palm_object, geo)
 
-    def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo, active) -> torch.Tensor:
+    def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo) -> torch.Tensor:
         """Execution aid (seed J): hand points near the object pushed `squeeze.distance_m` towards
         its centre (the object-frame origin), solved for q by a few gradient steps."""
         hand = self.hand
