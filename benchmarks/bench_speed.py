@@ -1,9 +1,10 @@
 """Speed benchmark: seconds per grasp by stage as --num grows, and `coto dataset` throughput.
 
-    .venv/bin/python benchmarks/bench_speed.py [--hand allegro] [--nums 1,4,16,64] [--out benchmarks/results/speed.json]
+    .venv/bin/python benchmarks/bench_speed.py [--hand allegro] [--nums 1,4,16,64] [--repeats 3] [--out benchmarks/results/speed.json]
 
 Per case (a fixed dev object and topology: a precision, a power and a palm grasp) and per
-`--num`: wall seconds of `GraspSynthesizer.run` in one process with all cores, grasps found /
+`--num`: wall seconds of `GraspSynthesizer.run` in one process with all cores (the median of
+`--repeats` runs with the same seed, so of the same grasps), grasps found /
 requested, and the seconds of each stage (Stats.timings_s) per found grasp, so speed is never
 bought with fewer grasps. The object's geometry is built (and cached) before the clock starts:
 first-use preprocessing is benchmarks/bench_objects.py's figure. Then `coto dataset` on three
@@ -27,7 +28,7 @@ CASES = (("mug", "M3", "precision"), ("duck", "M21", "power"), ("random_001", "M
 DEFAULT_NUMS = "1,4,16"
 
 
-def synthesis_rows(hand_name: str, nums: list[int]) -> list[dict]:
+def synthesis_rows(hand_name: str, nums: list[int], repeats: int) -> list[dict]:
     import torch
 
     from cotograsp_sdk.hand import load_hand
@@ -46,15 +47,19 @@ def synthesis_rows(hand_name: str, nums: list[int]) -> list[dict]:
         geo.physics_depth_grid  # preprocessing done before the clock (bench_objects.py times it)
         synth.run(obj, topology, num=1, seed=99, geometry=geo)  # warm: per-topology sub-workspaces, torch kernels
         for num in nums:
-            t = time.perf_counter()
-            try:
-                res = synth.run(obj, topology, num=num, seed=0, geometry=geo)
-                found, stats = len(res.grasps), res.stats
-            except NoGraspFound as err:
-                found, stats = 0, err.stats
-            wall = time.perf_counter() - t
+            runs = []  # (wall seconds, found, stats): the same seed each time, so the same grasps
+            for _ in range(repeats):
+                t = time.perf_counter()
+                try:
+                    res = synth.run(obj, topology, num=num, seed=0, geometry=geo)
+                    found, stats = len(res.grasps), res.stats
+                except NoGraspFound as err:
+                    found, stats = 0, err.stats
+                runs.append((time.perf_counter() - t, found, stats))
+            wall, found, stats = sorted(runs, key=lambda r: r[0])[len(runs) // 2]  # the median run
             row = {"hand": hand_name, "object": name, "topology": topology, "group": group, "num": num, "found": found,
-                   "wall_s": round(wall, 3), "s_per_found_grasp": round(wall / max(found, 1), 3), "poses": stats.poses,
+                   "wall_s": round(wall, 3), "wall_s_runs": [round(r[0], 3) for r in runs],
+                   "s_per_found_grasp": round(wall / max(found, 1), 3), "poses": stats.poses,
                    "stage_s_per_found_grasp": {k: round(v / max(found, 1), 3) for k, v in stats.timings_s.items()}}
             rows.append(row)
             print(row, flush=True)
@@ -108,6 +113,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--hand", default="allegro")
     ap.add_argument("--nums", default=DEFAULT_NUMS)
+    ap.add_argument("--repeats", type=int, default=3, help="runs per case and --num; the median is reported "
+                    "(this machine's speed drifts by a third between runs)")
     ap.add_argument("--no-dataset", action="store_true")
     ap.add_argument("--out", default="benchmarks/results/speed.json")
     ap.add_argument("--plot", default="docs/speed_scaling.png")
@@ -117,7 +124,7 @@ def main() -> None:
     from cotograsp_sdk.io import atomic_write_json
 
     nums = [int(n) for n in args.nums.split(",")]
-    rows = synthesis_rows(args.hand, nums)
+    rows = synthesis_rows(args.hand, nums, args.repeats)
     report = {
         "benchmark": "speed",
         "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__},
