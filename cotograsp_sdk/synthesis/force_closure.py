@@ -30,7 +30,7 @@ INTERIOR_MARGIN = 1e-6
 def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
                      mu: float = FRICTION_MU, edges: int = FRICTION_EDGES) -> np.ndarray:
     """(K * edges, 6) unit-force wrenches [f, (p - c) x f / radius] of K contacts (points (K, 3)
-    metres, inward unit normals (K, 3)), contact by contact, edge by edge."""
+    metres, inward unit normals (K, 3)); rows contact by contact, each contact's edges in turn."""
     n = np.asarray(inward_normals, dtype=float).reshape(-1, 3)
     # Tangents: the normal crossed with x, or with y where the normal is near x.
     axis = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
