@@ -41,5 +41,8 @@ NUM_ZONES = len(ZONES)
 ZONE_IDS = range(1, NUM_ZONES + 1)
 NUM_CLASSES = NUM_ZONES + 1
 PALM_ZONE_IDS = frozenset(z for z, (_, part) in ZONES.items() if part == "palm")
+#: Hand part ("palm", "thumb", "index", ...) -> its zone ids, parts in name order.
+PART_ZONE_IDS: dict[str, frozenset[int]] = {
+    part: frozenset(z for z, (_, p) in ZONES.items() if p == part) for part in sorted({p for _, p in ZONES.values()})}
 #: Template slots M1..M21 (templates/); the network has one embedding row per slot.
 NUM_TEMPLATES = 21

@@ -34,8 +34,12 @@ class Prediction:
 
     def contacts(self, t: int, s: int) -> dict[int, Tensor]:
         """zone id -> (n, 3) predicted contact workspace points of topology t, sample s."""
-        lab = self.labels[t, s]
-        return {int(z): self.workspace[lab == z] for z in torch.unique(lab) if int(z) != 0}
+        return contact_points(self.labels[t, s], self.workspace)
+
+
+def contact_points(labels: Tensor, workspace: Tensor) -> dict[int, Tensor]:
+    """zone id -> (n, 3) the workspace points (W, 3) that labels (W,) give that zone (0: none)."""
+    return {int(z): workspace[labels == z] for z in torch.unique(labels) if int(z) != 0}
 
 
 def shared_checkpoint(hand: Hand) -> Path | None:
@@ -152,6 +156,4 @@ class Draws:
 
     def contacts(self, s: int) -> dict[int, Tensor]:
         """zone id -> (n, 3) predicted contact workspace points of draw s, palm frame."""
-        lab = self.labels(s)
-        workspace = self._predictor.workspace
-        return {int(z): workspace[lab == z] for z in torch.unique(lab) if int(z) != 0}
+        return contact_points(self.labels(s), self._predictor.workspace)

@@ -28,7 +28,10 @@ from torch import Tensor
 
 from cotograsp_sdk.synthesis.force_closure import contact_wrenches, ferrari_canny
 from cotograsp_sdk.tolerances import CLOSING_REACH_M
-from cotograsp_sdk.zones import ZONES
+from cotograsp_sdk.zones import PART_ZONE_IDS
+
+#: Per hand part, name order, its zone ids as a tensor (for torch.isin).
+_PART_IDS = {part: torch.tensor(sorted(ids)) for part, ids in PART_ZONE_IDS.items()}
 
 #: Friction of the per-part force-closure test: the strict protocol's 0.6, the grip it is meant to
 #: predict. At 0.3 only 2 of 67 Shadow grasps were in force closure; at 1.0 it predicted less.
@@ -49,8 +52,7 @@ class PartContacts:
         ids; touching (N,) bool, the contact rule's verdict; signed_distance (N,) the object's
         SDF there (metres, negative inside); gradient (N, 3) its outward gradient."""
         picked = []
-        for part in sorted({p for _, p in ZONES.values()}):
-            ids = torch.tensor([z for z, (_, p) in ZONES.items() if p == part])
+        for ids in _PART_IDS.values():
             mine = touching & torch.isin(zone, ids)
             if mine.any():
                 picked.append(int(torch.nonzero(mine).squeeze(1)[signed_distance[mine].argmin()]))
@@ -82,9 +84,4 @@ def fingers_in_reach(zone: Tensor, signed_distance: Tensor, reach_m: float = CLO
     124 of 281 (Shadow), against 114 of 238 and 24 of 118 for the rest; within one topology too,
     in most."""
     near = signed_distance <= reach_m
-    parts = {p for _, p in ZONES.values()} - {"palm"}
-    count = 0
-    for part in parts:
-        ids = torch.tensor([z for z, (_, p) in ZONES.items() if p == part])
-        count += bool((near & torch.isin(zone, ids)).any())
-    return count
+    return sum(bool((near & torch.isin(zone, ids)).any()) for part, ids in _PART_IDS.items() if part != "palm")
