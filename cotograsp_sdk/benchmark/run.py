@@ -11,6 +11,7 @@ import subprocess
 from pathlib import Path
 
 from cotograsp_sdk import __version__
+from cotograsp_sdk.benchmark.gallery import gallery_pictures, write_gallery
 from cotograsp_sdk.benchmark.report import write_report
 from cotograsp_sdk.engine.execute import OBJECT_FAILED
 from cotograsp_sdk.engine.manifest import read_results
@@ -20,7 +21,7 @@ from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.io import atomic_write_json
 from cotograsp_sdk.metrics.cells import cell_from_result
 from cotograsp_sdk.metrics.summary import summarise
-from cotograsp_sdk.objects.sets import local_path, portable_path, resolve_objects
+from cotograsp_sdk.objects.sets import portable_path, resolve_objects
 from cotograsp_sdk.plugins.registry import get_registry
 from cotograsp_sdk.synthesis.options import ABLATIONS
 from cotograsp_sdk.topology.templates import default_templates, topologies_of
@@ -80,36 +81,9 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
                                  cwd=Path(__file__).parent).stdout.strip() or "unknown",
         "machine": f"{platform.platform()}, {os.cpu_count()} cores",
     }
-    _gallery(out, cells, {(r["unit"]["hand"], r["unit"]["object_name"], r["unit"]["topology"]): r["unit"] for r in results},
-             protocols[0])
+    unit_of = {(r["unit"]["hand"], r["unit"]["object_name"], r["unit"]["topology"]): r["unit"] for r in results}
+    write_gallery(gallery_pictures(out, cells, unit_of, protocols[0]), workers)
     results_json = {"schema": RESULTS_SCHEMA, **meta, "summary": summary}
     atomic_write_json(out / "results.json", results_json)
     write_report(out, summary, meta, list(protocols), cells)
     return results_json
-
-
-def _gallery(out: Path, cells, unit_of: dict, proto: str) -> None:
-    """Per hand and topology, the first held and the first failed grasp under `proto`: a shaded
-    sheet (gallery/HAND_TOPOLOGY_OUTCOME.png) and a one-grasp file beside it that `coto view`
-    opens (unit_of: (hand, object, topology) -> unit dict). Existing pictures are kept (resume)."""
-    from cotograsp_sdk.grasp_file import write_grasp_file
-    from cotograsp_sdk.hand import load_hand
-    from cotograsp_sdk.objects.loading import load_object
-    from cotograsp_sdk.record import GraspedObject, GraspFile
-    from cotograsp_sdk.render.pictures import save_grasp_picture
-
-    chosen: dict[tuple[str, str, str], tuple] = {}
-    for c in cells:
-        for g in c.grasps:
-            chosen.setdefault((c.hand, c.topology, "held" if g.held(proto) else "failed"), (c, g))
-    hands = {}
-    for (hand_name, topology, outcome), (c, g) in sorted(chosen.items()):
-        stem = out / "gallery" / f"{hand_name}_{topology}_{outcome}"
-        if stem.with_suffix(".png").is_file():
-            continue
-        u = unit_of[(c.hand, c.object, c.topology)]
-        hand = hands.setdefault(c.hand, load_hand(c.hand))
-        obj = load_object(local_path(u["object_path"]), scale=u["scale"], target_size_m=u["target_size_m"])
-        write_grasp_file(stem.with_suffix(".json"), GraspFile(
-            hand=hand.name, object=GraspedObject(path=portable_path(obj.path), scale=obj.scale), grasps=[g]))
-        save_grasp_picture(stem.with_suffix(".png"), hand, obj, g, title=f"{outcome} ({proto}): {c.hand} {c.topology} on {c.object}")
