@@ -17,7 +17,8 @@ PROGRESS_BAR_FROM = 4
 SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-closure",
             "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking",
-            "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration"}
+            "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration",
+            "sliced_self_penetration": "--centroid-self-penetration"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
             "rank_by_reach": "--reach-ranking", "opposition_poses": "--opposition-poses"}

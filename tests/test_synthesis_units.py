@@ -487,3 +487,36 @@ def test_penetration_depth_equals_its_lookup_of_every_point(ball):
     (g,) = torch.autograd.grad((depth ** 2).sum(), p)
     (g_naive,) = torch.autograd.grad((naive ** 2).sum(), p)
     assert torch.equal(g, g_naive) and g.abs().sum() > 0
+
+
+def test_sliced_e_spen_sees_the_self_overlaps_pybullet_sees(ball):
+    """E_spen between slice centres (the sliced_self_penetration option) is positive wherever
+    PyBullet finds two Shadow links more than 2 mm into each other; one centroid per link (the
+    paper's E_spen) misses a fifth of those configurations. Zero at the straight pose."""
+    import pybullet as p
+
+    from cotograsp_sdk.physics.protocol import PROTOCOLS
+    from cotograsp_sdk.physics.simulate import HandSimulator
+
+    hand = load_hand("shadow")
+    far = torch.eye(4)[None]
+    far[0, :3, 3] = torch.tensor([5.0, 0, 0])  # no object near: E_spen is all that differs
+    _, geo = ball
+    none = (ContactTargets.from_lists([{}]), torch.zeros(1, 23, dtype=torch.bool))
+    sliced, paper = GraspEnergy(hand, geo, sliced_spen=True), GraspEnergy(hand, geo)
+    assert sliced.terms(hand.model.pose("straight")[None], far, *none, late=True)["spen"][0] == 0
+    sim = HandSimulator(hand)
+    sim._setup(PROTOCOLS["cotograsp"])
+    q_all = hand.model.random_q(120, torch.Generator().manual_seed(0))
+    overlapping, missed_sliced, missed_paper = 0, 0, 0
+    for q in q_all:
+        sim._reset_joints(q.numpy())
+        p.performCollisionDetection(physicsClientId=sim.client)
+        depth = max([-cp[8] for cp in p.getContactPoints(sim.body, sim.body, physicsClientId=sim.client)] + [0.0])
+        if depth > 0.002:
+            overlapping += 1
+            missed_sliced += bool(sliced.terms(q[None], far, *none, late=True)["spen"][0] == 0)
+            missed_paper += bool(paper.terms(q[None], far, *none, late=True)["spen"][0] == 0)
+    assert overlapping > 40
+    assert missed_sliced <= 0.02 * overlapping < 0.1 * overlapping <= missed_paper
+    sim.close()

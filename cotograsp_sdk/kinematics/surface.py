@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import torch
@@ -168,6 +169,53 @@ class SelfCollision:
                     continue
                 pairs.append((i, j))
         self.pairs = torch.tensor(pairs, dtype=torch.long).reshape(-1, 2)
+
+    def slice_centres(self, T: Tensor) -> Tensor:
+        """(B, G, S, 3) palm frame: each checked link's slice centres, T (B, L, 4, 4) T_palm_link
+        of every link."""
+        T = T[:, self.link_idx]
+        return (T[:, :, None, :3, :3] @ self.slice_centre[None, :, :, :, None]).squeeze(-1) + T[:, :, None, :3, 3]
+
+    def slice_gaps(self, T: Tensor) -> Tensor:
+        """(B, n_pairs, S, S) metres: distances between the slice centres of each checked pair."""
+        c = self.slice_centres(T)
+        return torch.cdist(c[:, self.pairs[:, 0]], c[:, self.pairs[:, 1]])
+
+    @cached_property
+    def rest_slice_gaps(self) -> Tensor:
+        """(n_pairs, S, S) metres: slice_gaps at the straight pose (how near each pair is by build)."""
+        with torch.no_grad():
+            return self.slice_gaps(self.hand.link_transforms(self.hand.pose("straight")[None]))[0]
+
+    @cached_property
+    def slice_margin(self) -> Tensor:
+        """(n_pairs, S, S) metres: how near two slice centres may come before the sliced E_spen
+        counts it, the spec's spen_margin_m, or their distance at the straight pose where that is
+        less (links near each other by build are only kept from coming nearer)."""
+        return self.rest_slice_gaps.clamp(max=self.hand.spec.self_collision.spen_margin_m)
+
+    def sliced_penetration(self, T: Tensor) -> Tensor:
+        """(B,) metres: the sliced E_spen, per checked link pair the hinge of its nearest slice
+        pair, relu(slice_margin - gap), summed. T (B, L, 4, 4) T_palm_link of every link.
+
+        A pair whose centroids lie farther apart than both links' slice reach plus its largest
+        margin cannot have a slice pair inside the margin: it is skipped (same value, about a
+        fifth of the pairs left at grasp-like configurations)."""
+        Tl = T[:, self.link_idx]
+        c = (Tl[:, :, None, :3, :3] @ self.slice_centre[None, :, :, :, None]).squeeze(-1) + Tl[:, :, None, :3, 3]
+        a, b = self.pairs[:, 0], self.pairs[:, 1]
+        with torch.no_grad():
+            centre = (Tl[:, :, :3, :3] @ self.centre[None, :, :, None]).squeeze(-1) + Tl[:, :, :3, 3]  # (B, G, 3)
+            lower = (centre[:, a] - centre[:, b]).norm(dim=-1) - self._slice_reach[a] - self._slice_reach[b]
+            rows, pairs = torch.nonzero(lower < self.slice_margin.amax(dim=(-1, -2)), as_tuple=True)
+        gap = torch.cdist(c[rows, a[pairs]], c[rows, b[pairs]])  # (n, S, S)
+        hinge = torch.relu(self.slice_margin[pairs] - gap).amax(dim=(-1, -2))
+        return torch.zeros(len(T), dtype=c.dtype).index_add(0, rows, hinge)
+
+    @cached_property
+    def _slice_reach(self) -> Tensor:
+        """(G,) metres: the farthest slice centre from its link's centroid."""
+        return (self.slice_centre - self.centre[:, None]).norm(dim=-1).amax(1)
 
     def colliding_pairs(self, q: Tensor) -> Tensor:
         """(B, n_pairs) bool: which checked link pairs are closer than the margin."""

@@ -84,12 +84,13 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
 
 class GraspEnergy:
     def __init__(self, hand: Hand, geometry: ObjectGeometry, wrench: bool = False, whole_surface: bool = False,
-                 touch: bool = False):
+                 touch: bool = False, sliced_spen: bool = False):
         """The paper's energy unless switched (the pipeline switches per SynthesisOptions, whose
         defaults turn touch and whole_surface on).
         wrench: add E_wrench with the hand's energy_weights.wrench (else its weight is 0).
         touch: add E_touch with the hand's energy_weights.touch (else its weight is 0).
-        whole_surface: E_pen over every link's whole surface (else over the handprint's points)."""
+        whole_surface: E_pen over every link's whole surface (else over the handprint's points).
+        sliced_spen: E_spen between the links' slice centres (else their centroids)."""
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
         self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
@@ -103,6 +104,7 @@ class GraspEnergy:
         self.link_idx = col.link_idx
         self.link_centre = col.centre  # (G, 3) link-frame centroids of the collision samples
         self.whole_surface = whole_surface
+        self.sliced_spen = sliced_spen
 
     def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
               late: bool) -> dict[str, Tensor]:
@@ -144,9 +146,15 @@ class GraspEnergy:
         limits = torch.relu(q - hand.model.upper).pow(2).sum(-1) + torch.relu(hand.model.lower - q).pow(2).sum(-1)
         out = {"dist": e_dist, "pen": e_pen, "joint": limits, "touch": e_touch}
         if late:
-            c = (T[:, self.link_idx, :3, :3] @ self.link_centre[None, :, :, None]).squeeze(-1) + T[:, self.link_idx, :3, 3]
-            gap = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)
-            out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
+            if self.sliced_spen:
+                # One centroid per link misses two long links that overlap at their ends (Shadow:
+                # proximal and middle phalanges of neighbouring fingers flexed apart, centroids
+                # 20-34 mm apart while PyBullet saw the links 3-11 mm into each other).
+                out["spen"] = self.hand.collision.sliced_penetration(T)
+            else:
+                c = (T[:, self.link_idx, :3, :3] @ self.link_centre[None, :, :, None]).squeeze(-1) + T[:, self.link_idx, :3, 3]
+                gap = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)
+                out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
             out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.mask, R, t) \

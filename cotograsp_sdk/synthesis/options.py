@@ -27,6 +27,9 @@ class SynthesisOptions(BaseModel):
     touch_energy: bool = Field(True, description="E_touch: each requested zone's nearest point pulled to 2 mm from "
                                                  "the object (weight: the hand's energy_weights.touch), as the final "
                                                  "check's recogniser asks")
+    sliced_self_penetration: bool = Field(True, description="E_spen between 8 slice centres along each link, not "
+                                                            "one centroid per link (the paper's), which missed links "
+                                                            "overlapping at their ends (kinematics/surface.py)")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
@@ -62,6 +65,7 @@ ABLATIONS: dict[str, dict] = {
     "reach-ranking": {"rank_by_reach": True},
     "handprint-penetration": {"whole_surface_penetration": False},
     "opposition-poses": {"opposition_poses": True},
+    "centroid-spen": {"sliced_self_penetration": False},
 }
 
 

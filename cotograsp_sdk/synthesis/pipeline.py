@@ -249,7 +249,7 @@ class GraspSynthesizer:
         hand, opt = self.hand, self.options
         t = time.perf_counter()
         energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration,
-                            touch=opt.touch_energy)
+                            touch=opt.touch_energy, sliced_spen=opt.sliced_self_penetration)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])

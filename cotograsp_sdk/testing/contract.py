@@ -24,6 +24,7 @@ __all__ = [
     "test_contract_handprint_size_zones_and_normals",
     "test_contract_handprint_points_are_fixed_material_points",
     "test_contract_link_blocks_move_as_each_point_by_its_link",
+    "test_contract_sliced_self_penetration_equals_every_pair_and_slice",
     "test_contract_convention_palm_direction",
     "test_contract_named_poses_are_collision_free",
     "test_contract_self_collision_detects_overlap",
@@ -93,6 +94,22 @@ def test_contract_link_blocks_move_as_each_point_by_its_link(hand):
         (g_fast,) = torch.autograd.grad((fast * w).sum(), q, retain_graph=True)
         (g_naive,) = torch.autograd.grad((naive * w).sum(), q)
         torch.testing.assert_close(g_fast, g_naive, atol=1e-4, rtol=1e-4)
+
+
+def test_contract_sliced_self_penetration_equals_every_pair_and_slice(hand):
+    """SelfCollision.sliced_penetration skips the pairs too far apart to count; its naive twin
+    measures every slice pair of every checked pair. Same values and gradients in q; zero at
+    the straight pose, whose gaps set the margins of links near each other by build."""
+    col = hand.collision
+    q = hand.model.random_q(16, torch.Generator().manual_seed(4)).requires_grad_(True)
+    T = hand.model.link_transforms(q)
+    fast = col.sliced_penetration(T)
+    naive = torch.relu(col.slice_margin - col.slice_gaps(T)).amax(dim=(-1, -2)).sum(-1)
+    torch.testing.assert_close(fast, naive, atol=1e-7, rtol=1e-6)
+    (g_fast,) = torch.autograd.grad(fast.sum(), q, retain_graph=True)
+    (g_naive,) = torch.autograd.grad(naive.sum(), q)
+    torch.testing.assert_close(g_fast, g_naive, atol=1e-6, rtol=1e-5)
+    assert col.sliced_penetration(hand.model.link_transforms(hand.model.pose("straight")[None]))[0] == 0
 
 
 def test_contract_convention_palm_direction(hand):
