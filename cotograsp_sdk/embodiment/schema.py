@@ -114,7 +114,8 @@ class SelfCollision(StrictModel):
     min_distance_m: float = Field(
         0.002, gt=0, le=0.02, description="surface samples of two links closer than this = collision"
     )
-    spen_margin_m: float = Field(0.025, gt=0, le=MAX_LENGTH_M, description="tau of E_spen between link-box centroids")
+    spen_margin_m: float = Field(0.025, gt=0, le=MAX_LENGTH_M, description="tau of E_spen: how near two links' slice centres (with "
+                                "--centroid-self-penetration, their centroids) may come")
 
 
 class PoseSampling(StrictModel):
