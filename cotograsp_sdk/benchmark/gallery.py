@@ -76,7 +76,9 @@ def draw_picture(picture: GalleryPicture) -> Path:
     from cotograsp_sdk.record import GraspedObject, GraspFile
     from cotograsp_sdk.render.pictures import save_grasp_picture
 
-    hand = _HANDS.get(picture.hand) or _HANDS.setdefault(picture.hand, load_hand(picture.hand))
+    if picture.hand not in _HANDS:
+        _HANDS[picture.hand] = load_hand(picture.hand)
+    hand = _HANDS[picture.hand]
     obj = load_object(local_path(picture.object_path), scale=picture.scale, target_size_m=picture.target_size_m)
     write_grasp_file(picture.stem.with_suffix(".json"), GraspFile(
         hand=hand.name, object=GraspedObject(path=portable_path(obj.path), scale=obj.scale), grasps=[picture.record]))

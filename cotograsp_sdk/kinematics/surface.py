@@ -170,6 +170,13 @@ class SelfCollision:
                 pairs.append((i, j))
         self.pairs = torch.tensor(pairs, dtype=torch.long).reshape(-1, 2)
 
+    def centroid_gaps(self, T: Tensor) -> Tensor:
+        """(B, n_pairs) metres: distances between the centroids of each checked pair, T (B, L, 4, 4)
+        T_palm_link of every link."""
+        T = T[:, self.link_idx]
+        c = (T[:, :, :3, :3] @ self.centre[None, :, :, None]).squeeze(-1) + T[:, :, :3, 3]  # (B, G, 3)
+        return (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)
+
     def slice_centres(self, T: Tensor) -> Tensor:
         """(B, G, S, 3) palm frame: each checked link's slice centres, T (B, L, 4, 4) T_palm_link
         of every link."""
@@ -201,12 +208,10 @@ class SelfCollision:
         A pair whose centroids lie farther apart than both links' slice reach plus its largest
         margin cannot have a slice pair inside the margin: it is skipped (same value, about a
         fifth of the pairs left at grasp-like configurations)."""
-        Tl = T[:, self.link_idx]
-        c = (Tl[:, :, None, :3, :3] @ self.slice_centre[None, :, :, :, None]).squeeze(-1) + Tl[:, :, None, :3, 3]
+        c = self.slice_centres(T)
         a, b = self.pairs[:, 0], self.pairs[:, 1]
         with torch.no_grad():
-            centre = (Tl[:, :, :3, :3] @ self.centre[None, :, :, None]).squeeze(-1) + Tl[:, :, :3, 3]  # (B, G, 3)
-            lower = (centre[:, a] - centre[:, b]).norm(dim=-1) - self._slice_reach[a] - self._slice_reach[b]
+            lower = self.centroid_gaps(T) - self._slice_reach[a] - self._slice_reach[b]
             rows, pairs = torch.nonzero(lower < self.slice_margin.amax(dim=(-1, -2)), as_tuple=True)
         gap = torch.cdist(c[rows, a[pairs]], c[rows, b[pairs]])  # (n, S, S)
         hinge = torch.relu(self.slice_margin[pairs] - gap).amax(dim=(-1, -2))

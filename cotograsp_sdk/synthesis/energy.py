@@ -99,10 +99,7 @@ class GraspEnergy:
                   "touch": w.touch if touch else 0.0}
         self.radius_m = float(geometry.obj.extents.max()) / 2
         self.tau = hand.spec.self_collision.spen_margin_m
-        col = hand.collision
-        self.pairs = col.pairs
-        self.link_idx = col.link_idx
-        self.link_centre = col.centre  # (G, 3) link-frame centroids of the collision samples
+        self.collision = hand.collision
         self.whole_surface = whole_surface
         self.sliced_spen = sliced_spen
 
@@ -150,11 +147,9 @@ class GraspEnergy:
                 # One centroid per link misses two long links that overlap at their ends (Shadow:
                 # proximal and middle phalanges of neighbouring fingers flexed apart, centroids
                 # 20-34 mm apart while PyBullet saw the links 3-11 mm into each other).
-                out["spen"] = self.hand.collision.sliced_penetration(T)
-            else:
-                c = (T[:, self.link_idx, :3, :3] @ self.link_centre[None, :, :, None]).squeeze(-1) + T[:, self.link_idx, :3, 3]
-                gap = (c[:, self.pairs[:, 0]] - c[:, self.pairs[:, 1]]).norm(dim=-1)
-                out["spen"] = torch.relu(self.tau - gap).sum(-1)  # linear hinge (authors' code; the paper squares it)
+                out["spen"] = self.collision.sliced_penetration(T)
+            else:  # linear hinge between link centroids (authors' code; the paper squares it)
+                out["spen"] = torch.relu(self.tau - self.collision.centroid_gaps(T)).sum(-1)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
             out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.mask, R, t) \
