@@ -84,6 +84,9 @@ class SimulationRecord(RecordModel):
     approach_displacement_m: Finite = 0.0  # the object moved this far (placed -> grasp reached)
     closing_displacement_m: Finite = 0.0  # ... and this far by the end of closing, before any push
     closed_joints: list[Finite] = []  # radians, spec joint order, after closing and settling
+    # Coulomb friction of each hand-object contact; None in files written before 2026-12-21,
+    # whose contacts had the square of the protocol's friction (physics/simulate.py HAND_FRICTION).
+    contact_friction: Finite | None = None
     wall_s: Finite = 0.0
 
 

@@ -227,3 +227,46 @@ def test_an_outcome_does_not_depend_on_what_the_simulator_ran_before():
     fresh = simulate_record(HandSimulator(hand), *mug, strict)
     drop = {"wall_s"}
     assert first.model_dump(exclude=drop) == again.model_dump(exclude=drop) == fresh.model_dump(exclude=drop)
+
+
+def _slides_on_incline(plane_friction: float, box_friction: float, slope: float) -> bool:
+    """A 100 g flat box (10 x 10 x 2 cm: it tips only beyond slope 5) on a plane tilted to
+    `slope` (tan of its angle), under gravity, 1 s: did it slide (> 1 cm)?"""
+    import math
+
+    import pybullet as p
+
+    c = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        a = math.atan(slope)
+        tilt = p.getQuaternionFromEuler([a, 0, 0])
+        plane = p.createMultiBody(0, p.createCollisionShape(p.GEOM_BOX, halfExtents=[1, 1, 0.05], physicsClientId=c),
+                                  baseOrientation=tilt, physicsClientId=c)
+        lift = 0.05 + 0.01 + 0.0005  # plane and box half-thicknesses, a gap (metres), along the plane's normal
+        box = p.createMultiBody(0.1, p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.05, 0.05, 0.01], physicsClientId=c),
+                                basePosition=[0, -math.sin(a) * lift, math.cos(a) * lift], baseOrientation=tilt,
+                                physicsClientId=c)
+        p.changeDynamics(plane, -1, lateralFriction=plane_friction, physicsClientId=c)
+        p.changeDynamics(box, -1, lateralFriction=box_friction, physicsClientId=c)
+        start = p.getBasePositionAndOrientation(box, physicsClientId=c)[0]
+        for _ in range(240):
+            p.stepSimulation(physicsClientId=c)
+        return math.dist(start, p.getBasePositionAndOrientation(box, physicsClientId=c)[0]) > 0.01
+    finally:
+        p.disconnect(c)
+
+
+@pytest.mark.parametrize("name", ["strict", "cotograsp"])
+def test_a_hand_object_contact_has_the_protocols_friction(name):
+    """PyBullet multiplies the two bodies' friction coefficients: the hand's links at
+    HAND_FRICTION (1) and the object at the protocol's value give a contact that value. A box
+    on an incline holds just below it and slides just above it; set on both bodies, as the
+    check did before, strict's 0.6 slid at 0.54 (a contact of 0.36)."""
+    from cotograsp_sdk.physics.simulate import HAND_FRICTION
+
+    mu = PROTOCOLS[name].friction
+    assert not _slides_on_incline(HAND_FRICTION, mu, 0.9 * mu)
+    assert _slides_on_incline(HAND_FRICTION, mu, 1.1 * mu)
+    if mu < 1:
+        assert _slides_on_incline(mu, mu, 0.9 * mu)

@@ -15,14 +15,14 @@ DIRECTIONS = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1
 class Protocol:
     name: str
     force_n: float  # constant external force on the object
-    friction: float  # lateral friction of hand and object
+    friction: float  # Coulomb friction of every hand-object contact (simulate.py: HAND_FRICTION)
     hold_s: float  # per direction
     max_displacement_m: float = 0.02  # success: the object stays within this of its settled position
     max_rotation_deg: float | None = None  # strict: also report/require < 15 deg
     max_contact_force_n: float = 500.0  # above: severe interpenetration, failure
     max_initial_penetration_m: float = 0.01  # grasps penetrating deeper are rejected before simulating
     object_mass_kg: float = 0.1
-    spinning_friction: float = 0.02
+    spinning_friction: float = 0.02  # torsional friction of a contact (Bullet's coefficient)
     time_step_s: float = 1 / 500  # fixed step, 100 solver iterations: stable for light objects and fingertips
     solver_iterations: int = 100
     close_s: float = 0.25  # pre-grasp -> grasp, and grasp -> squeeze, each

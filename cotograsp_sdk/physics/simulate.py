@@ -85,6 +85,12 @@ APPROACH_REACH_M = 0.1
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
 MIN_CLOSING_TORQUE_NM = 0.05
+#: Friction coefficient of the hand's links (unitless). PyBullet multiplies the coefficients of
+#: the two bodies in a contact (lateral: a * b; spinning: a_spin * b + a * b_spin), so the hand
+#: at 1 with no spinning friction of its own and the object at the protocol's values give every
+#: hand-object contact exactly the protocol's friction (a test on an incline). Set on both
+#: bodies, as until 7d4bbc0, strict's 0.6 was a contact of 0.36 and cotograsp's 3.0 one of 9.
+HAND_FRICTION = 1.0
 #: Position-control gains (unitless in pybullet; the effort cap limits grip strength).
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 #: A traced run (`coto view --sim`) records one frame every this many steps: 1/60 s of
@@ -118,6 +124,7 @@ class SimResult:
     approach_displacement_m: float = 0.0  # object moved from where it was placed, pre-grasp -> grasp
     closing_displacement_m: float = 0.0  # ... up to the end of closing and settling (before any push)
     closed_joints: list = field(default_factory=list)  # radians, spec order, after closing and settling
+    contact_friction: float | None = None  # Coulomb friction of each hand-object contact (HAND_FRICTION)
     wall_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -187,7 +194,7 @@ class HandSimulator:
         for a, b in self.rest_overlaps:
             p.setCollisionFilterPair(self.body, self.body, self.link_index[a], self.link_index[b], 0, physicsClientId=c)
         for i in range(-1, p.getNumJoints(self.body, physicsClientId=c)):
-            p.changeDynamics(self.body, i, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
+            p.changeDynamics(self.body, i, lateralFriction=HAND_FRICTION, spinningFriction=0.0,
                              rollingFriction=0.0, jointDamping=0.0, physicsClientId=c)
         for i in [*self.joint_ids, *self.derived_ids.values()]:  # velocity motors start on: switch them off
             p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0, physicsClientId=c)
@@ -440,12 +447,13 @@ class HandSimulator:
         lower, upper = self.hand.model.lower.numpy(), self.hand.model.upper.numpy()
         col = p.createCollisionShape(p.GEOM_MESH, fileName=str(geometry.convex_decomposition()), physicsClientId=c)
         obj = p.createMultiBody(proto.object_mass_kg, col, -1, T_palm_object[:3, 3], _quat(T_palm_object[:3, :3]), physicsClientId=c)
-        p.changeDynamics(obj, -1, lateralFriction=proto.friction, spinningFriction=proto.spinning_friction,
+        p.changeDynamics(obj, -1, lateralFriction=proto.friction / HAND_FRICTION,
+                         spinningFriction=proto.spinning_friction / HAND_FRICTION,
                          rollingFriction=0.0, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         q_pre, opening = self._pregrasp(q, obj, lower, upper)
         self._reset_joints(q_pre)
         dt = proto.time_step_s
-        res = SimResult(True, "held", pregrasp_opening=opening)
+        res = SimResult(True, "held", pregrasp_opening=opening, contact_friction=proto.friction)
         phase, steps = ["approach"], [0]  # mutable: the phases below set them
 
         def record() -> None:
