@@ -350,6 +350,23 @@ def test_stable_targets_pick_opposing_contacts():
     assert wrench_residual(antipodal, -antipodal / r, r) < 1e-12
 
 
+def test_wrench_energy_weighs_each_hand_part_as_one_push():
+    """E_wrench's per-target weights: 1 / the number of the row's targets on the same hand
+    part (the closing presses once per finger), 0 where padded; a per-target count its oracle."""
+    from cotograsp_sdk.synthesis.energy import part_weights
+    from cotograsp_sdk.zones import ZONES
+
+    assert part_weights(torch.tensor([[10, 20, 21, 22]]), torch.ones(1, 4, dtype=torch.bool)).tolist() == \
+        [[1.0, pytest.approx(1 / 3), pytest.approx(1 / 3), pytest.approx(1 / 3)]]
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        K = int(rng.integers(1, 9))
+        z = rng.choice(sorted(ZONES), size=K, replace=False).tolist()
+        parts = [ZONES[i][1] for i in z]
+        got = part_weights(torch.tensor([z + [0] * (9 - K)]), torch.tensor([[True] * K + [False] * (9 - K)]))[0]
+        assert np.allclose(got[:K].numpy(), [1 / parts.count(q) for q in parts]) and (got[K:] == 0).all()
+
+
 def test_stable_targets_drop_zones_far_from_the_object():
     from cotograsp_sdk.synthesis.stable_targets import stable_targets
 

@@ -21,7 +21,10 @@ from torch import Tensor
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
-from cotograsp_sdk.zones import NUM_CLASSES
+from cotograsp_sdk.zones import NUM_CLASSES, PART_ZONE_IDS, ZONES
+
+#: (NUM_CLASSES,) zone id -> its hand part's index in PART_ZONE_IDS' order (class 0: index 0, never a target).
+PART_OF_ZONE = torch.tensor([0] + [list(PART_ZONE_IDS).index(ZONES[z][1]) for z in range(1, NUM_CLASSES)])
 
 #: Adam steps: joints (authors' code: 0.05 rad), pose translation (m) and rotation (rad).
 OPT_LEARNING_RATE = 0.05
@@ -152,24 +155,25 @@ class GraspEnergy:
                 out["spen"] = torch.relu(self.tau - self.collision.centroid_gaps(T)).sum(-1)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
-            out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.mask, R, t) \
+            out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.zone, targets.mask, R, t) \
                 if self.w["wrench"] > 0 else torch.zeros_like(e_dist)
         else:
             zero = torch.zeros_like(e_dist)
             out["spen"], out["rep"], out["wrench"] = zero, zero, zero
         return out
 
-    def _wrench(self, H: Tensor, contact: Tensor, mask: Tensor, R: Tensor, t: Tensor) -> Tensor:
-        """E_wrench (unitless, synthesis/stable_targets.py's residual) of the hand's own contacts:
-        per target zone its handprint point nearest the target (contact (B, K) indices into
-        H (B, N, 3), palm frame), with the object's inward SDF normal there. Unit normal forces
-        that cancel are what the force-limited closing needs not to push the object away."""
+    def _wrench(self, H: Tensor, contact: Tensor, zone: Tensor, mask: Tensor, R: Tensor, t: Tensor) -> Tensor:
+        """E_wrench (unitless, synthesis/stable_targets.py's residual, per-part weights) of the
+        hand's own contacts: per target zone (zone, mask (B, K)) its handprint point nearest the
+        target (contact (B, K) indices into H (B, N, 3), palm frame), with the object's inward
+        SDF normal there. Normal forces that cancel, one per finger, are what the force-limited
+        closing needs not to push the object away."""
         X = torch.gather(H, 1, contact[..., None].expand(-1, -1, 3))  # (B, K, 3) palm frame
         Xo = (X - t) @ R  # object centred frame
         with torch.enable_grad():
             probe = Xo if Xo.requires_grad else Xo.detach().requires_grad_(True)
             (g,) = torch.autograd.grad(self.geo.signed_distance(probe).sum(), probe, create_graph=Xo.requires_grad)
-        inward = -torch.nn.functional.normalize(g, dim=-1) * mask[..., None]
+        inward = -torch.nn.functional.normalize(g, dim=-1) * part_weights(zone, mask)[..., None]
         force = inward.sum(1)
         torque = torch.cross(Xo, inward, dim=-1).sum(1) / self.radius_m
         return (force ** 2).sum(-1) + (torque ** 2).sum(-1)
@@ -209,6 +213,15 @@ class GraspEnergy:
             T = refined_pose(T_palm_object, delta_t, delta_r)
             final = self.terms(q, T, targets, active_zones, late=True)
         return q.detach(), T.detach(), {k: v.detach() for k, v in final.items()}, it + 1
+
+
+def part_weights(zone: Tensor, mask: Tensor) -> Tensor:
+    """(B, K) per target 1 / the number of the row's targets on its hand part (0 where masked
+    out): stable_targets.part_weights for a padded batch of target zones (B, K) and mask (B, K)."""
+    part = PART_OF_ZONE[zone]
+    per_part = torch.nn.functional.one_hot(part, len(PART_ZONE_IDS)) * mask[..., None]  # (B, K, parts)
+    count = per_part.sum(1).gather(1, part)  # (B, K)
+    return mask / count.clamp_min(1)
 
 
 def _clamp_norm(x: Tensor, limit: float) -> Tensor:

@@ -22,7 +22,8 @@ class SynthesisOptions(BaseModel):
                                                 "penetrate <= 5 mm and have no self-overlap > 2 mm")
     stable_targets: bool = Field(True, description="per zone, the predicted point that best balances the contact "
                                                    "wrenches as its target (not the paper's barycentre)")
-    wrench_energy: bool = Field(False, description="add E_wrench (the contact-wrench balance, weight from the hand's "
+    wrench_energy: bool = Field(False, description="add E_wrench (the balance of the contacts' normal forces and "
+                                                   "torques, one push per hand part; weight from the hand's "
                                                    "energy_weights.wrench) to the optimisation energy")
     touch_energy: bool = Field(True, description="E_touch: each requested zone's nearest point pulled to 2 mm from "
                                                  "the object (weight: the hand's energy_weights.touch), as the final "
