@@ -163,7 +163,7 @@ class GraspEnergy:
         return out
 
     def _wrench(self, H: Tensor, contact: Tensor, zone: Tensor, mask: Tensor, R: Tensor, t: Tensor) -> Tensor:
-        """E_wrench (unitless, synthesis/stable_targets.py's residual, per-part weights) of the
+        """E_wrench (unitless: synthesis/stable_targets.py's residual, weighted by part_weights) of the
         hand's own contacts: per target zone (zone, mask (B, K)) its handprint point nearest the
         target (contact (B, K) indices into H (B, N, 3), palm frame), with the object's inward
         SDF normal there. Normal forces that cancel, one per finger, are what the force-limited
@@ -217,7 +217,7 @@ class GraspEnergy:
 
 def part_weights(zone: Tensor, mask: Tensor) -> Tensor:
     """(B, K) per target 1 / the number of the row's targets on its hand part (0 where masked
-    out): stable_targets.part_weights for a padded batch of target zones (B, K) and mask (B, K)."""
+    out), for a padded batch of target zones (B, K) and mask (B, K): each part weighs one push."""
     part = PART_OF_ZONE[zone]
     per_part = torch.nn.functional.one_hot(part, len(PART_ZONE_IDS)) * mask[..., None]  # (B, K, parts)
     count = per_part.sum(1).gather(1, part)  # (B, K)
