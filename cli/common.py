@@ -35,10 +35,10 @@ def add_json_flag(p) -> None:
 
 def add_protocol_flag(p, several: bool = False, default: str = DEFAULT_PROTOCOL, help_suffix: str = "") -> None:
     """`--protocol`: the one spelling wherever physics runs. several=True takes a comma list."""
-    from cotograsp_sdk.physics.protocol import CLOSINGS
+    from cotograsp_sdk.physics.protocol import CLOSINGS, Protocol
 
     names = ", ".join(sorted(PROTOCOLS))
-    closing = f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default force)"
+    closing = f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default {Protocol.closing})"
     if several:
         p.add_argument("--protocol", default=default, type=_protocol_list,
                        help=f"physics-check presets, a comma list of {names} (default: {default}){closing}{help_suffix}")

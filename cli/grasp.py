@@ -21,7 +21,8 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
             "sliced_self_penetration": "--centroid-self-penetration"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
-            "rank_by_reach": "--reach-ranking", "opposition_poses": "--opposition-poses"}
+            "rank_by_reach": "--reach-ranking", "rank_by_closing_balance": "--closing-balance-ranking",
+            "opposition_poses": "--opposition-poses"}
 
 
 def register(sub) -> None:

@@ -87,6 +87,7 @@ class SimulationRecord(RecordModel):
     # Coulomb friction of each hand-object contact; None in files written before 2026-12-21,
     # whose contacts had the square of the protocol's friction (physics/simulate.py HAND_FRICTION).
     contact_friction: Finite | None = None
+    closing: str | None = None  # "balanced", "force" or "squeeze" (physics/protocol.py); None before 2026-12-21
     wall_s: Finite = 0.0
 
 
@@ -121,6 +122,7 @@ class GraspRecord(RecordModel):
     contact_imbalance: Finite | None = None  # 0..1, synthesis/stability.py: 0 = the contacts' pushes cancel
     contact_closure: Finite | None = None  # Ferrari-Canny of the per-finger contacts at friction 0.6; -1: not in force closure
     fingers_in_reach: int | None = Field(None, ge=0)  # fingers within the physics closing's reach (synthesis/stability.py)
+    closing_balanced: bool | None = None  # the closing's fingers can press in balance at friction 0.6 (physics/closing_forces.py)
     simulation: dict[str, SimulationRecord] = {}  # protocol name -> outcome
 
     @field_validator("T_palm_objectfile", "T_palm_objectfile_approach")

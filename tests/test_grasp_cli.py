@@ -48,7 +48,8 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
     assert isinstance(sim["success"], bool) and sim["reason"] and "physics (cotograsp):" in stdout
     assert data["stats"]["final_checks"] >= 2 and data["options"]["final_check"] is False
     assert set(g["energy"]) == {"dist", "pen", "spen", "joint", "rep", "wrench", "touch"} and g["energy"]["wrench"] == 0.0  # off by default
-    assert 0.0 <= g["contact_imbalance"] <= 1.0
+    assert 0.0 <= g["contact_imbalance"] <= 1.0 and isinstance(g["closing_balanced"], bool)
+    assert sim["closing"] == "force"  # the protocol's closing, recorded
     assert set(data["timings_s"]) >= {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
     hand = load_hand("allegro")
     q = np.array([g["joints"][j] for j in hand.spec.joints])

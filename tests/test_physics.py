@@ -145,17 +145,19 @@ def test_a_finger_whose_opening_runs_into_the_object_backs_away(tripod, monkeypa
     assert np.abs(q_pre[others] - tight[others]).max() < 0.05  # they back off a little, no more
 
 
-def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod):
-    """The middle finger opened 0.2 rad short of the ball: the force-limited closing moves it
-    on until it touches (three fingers on the ball); the record's squeezed joints at full
-    effort (the old squeeze, here equal to the grasp) leave it in the air."""
+@pytest.mark.parametrize("closing", ["force", "balanced"])
+def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod, closing):
+    """The middle finger opened 0.2 rad short of the ball: the force-limited closing (even or
+    balanced forces) moves it on until it touches (three fingers on the ball); the record's
+    squeezed joints at full effort (the old squeeze, here equal to the grasp) leave it in the air."""
     hand, q, obj, geo, T, _ = tripod
     short = q.copy()
     short[[hand.spec.joints.index(j) for j in ("joint_6.0", "joint_7.0")]] -= 0.2
     sim = HandSimulator(hand)
-    closed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="force")
+    closed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing=closing)
     squeezed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="squeeze")
     assert closed.success and closed.closing_fingers == 3 and closed.touching_fingers == 3, closed.to_dict()
+    assert closed.closing == closing and squeezed.closing == "squeeze"
     assert squeezed.touching_fingers == 2 and squeezed.closing_fingers == 0
     assert len(closed.closed_joints) == len(hand.spec.joints)
 
@@ -169,11 +171,12 @@ def test_shipped_hands_have_no_links_overlapping_at_rest(name):
 
 def test_protocol_names_pick_the_closing():
     assert protocol("strict").closing == "force"
+    assert protocol("strict:balanced").closing == "balanced"
     ablation = protocol("strict:squeeze")
     assert ablation.closing == "squeeze" and ablation.force_n == 0.98 and ablation.name == "strict:squeeze"
     from cotograsp_sdk.errors import UnknownNameError
 
-    with pytest.raises(UnknownNameError, match="valid: force, squeeze"):
+    with pytest.raises(UnknownNameError, match="valid: balanced, force, squeeze"):
         protocol("strict:grip")
     with pytest.raises(UnknownNameError, match="valid: cotograsp, strict"):
         protocol("loose")
@@ -270,3 +273,12 @@ def test_a_hand_object_contact_has_the_protocols_friction(name):
     assert _slides_on_incline(HAND_FRICTION, mu, 1.1 * mu)
     if mu < 1:
         assert _slides_on_incline(mu, mu, 0.9 * mu)
+
+
+def test_the_posed_tripod_can_close_in_balance_and_a_ball_out_of_reach_cannot(tripod):
+    hand, q, obj, geo, T, _ = tripod
+    sim = HandSimulator(hand)
+    assert sim.closing_balance(q, T, geo, 0.6)
+    far = T.copy()
+    far[:3, 3] += np.asarray(hand.spec.palm_direction) * 0.3
+    assert not sim.closing_balance(q, far, geo, 0.6)  # no finger within the closing's reach

@@ -29,7 +29,8 @@ class Protocol:
     settle_s: float = 0.2
     wall_limit_s: float = 60.0  # bounded time per grasp
     # How the hand closes after reaching the grasp (physics/simulate.py): "force" closes each
-    # finger near the object until it presses with squeeze.contact_force_n; "squeeze" drives to
+    # finger near the object until it presses with squeeze.contact_force_n; "balanced" with
+    # forces about that which balance on the object (closing_forces.py); "squeeze" drives to
     # the record's squeezed joints at full URDF effort (the seed's execution aid, for ablation).
     closing: str = "force"
 
@@ -41,7 +42,7 @@ PROTOCOLS = {
 
 
 #: Closings a protocol name may ask for after a colon: `strict:squeeze`.
-CLOSINGS = ("force", "squeeze")
+CLOSINGS = ("balanced", "force", "squeeze")
 
 
 def protocol(name: str) -> Protocol:

@@ -6,10 +6,10 @@ off. Joints start at the pre-grasp (each finger opened until it is clear of the 
 close to q, each finger's torques capped as in the closing below (a finger whose q lies inside
 the object presses on it instead of driving in at full effort). Then every finger within
 CLOSING_REACH_M of the object closes onto it with its joint torques capped so that it presses
-with the hand's `squeeze.contact_force_n` (planned
-CLOSING_PLANS times, so that a finger follows an object another one pushed), and holds
-that (the protocol's `closing` "force"; "squeeze" drives to the record's squeezed joints at
-full URDF effort instead, for ablation). After settling, a constant force pushes the object
+with the hand's `squeeze.contact_force_n` (the protocol's `closing` "force"), or with forces
+about it that balance on the object ("balanced", closing_forces.py), planned CLOSING_PLANS
+times, so that a finger follows an object another one pushed, and holds that ("squeeze"
+drives to the record's squeezed joints at full URDF effort instead, for ablation). After settling, a constant force pushes the object
 along +x, -x, +y, -y, +z, -z for `hold_s` each. Success: the object stays within 2 cm of its
 settled position (and, for `strict`, turns less than 15 deg), and no hand-object contact
 force exceeds 500 N.
@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.physics.closing_forces import balanced_forces
 from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
 from cotograsp_sdk.record import GraspRecord, SimulationRecord
 from cotograsp_sdk.tolerances import CLOSING_REACH_M
@@ -82,6 +83,10 @@ if RAMP_STAGES % CLOSING_PLANS:
 #: before the closing began; capped, 19 of 66 held instead of 14 (cotograsp 45 and 45; Allegro
 #: strict 61 and 61 of 88, cotograsp 83 -> 82).
 APPROACH_REACH_M = 0.1
+#: A palm (non-finger) contact point this close to the object (metres) pushes back in the balance.
+PALM_TOUCH_M = 0.001
+#: Torques are scaled by the contacts' distance from the object's centre, at least this (metres).
+BALANCE_MIN_RADIUS_M = 0.01
 #: Smallest torque cap of a closing joint (N m): a joint with almost no lever on the contact
 #: still holds its position against friction.
 MIN_CLOSING_TORQUE_NM = 0.05
@@ -125,6 +130,7 @@ class SimResult:
     closing_displacement_m: float = 0.0  # ... up to the end of closing and settling (before any push)
     closed_joints: list = field(default_factory=list)  # radians, spec order, after closing and settling
     contact_friction: float | None = None  # Coulomb friction of each hand-object contact (HAND_FRICTION)
+    closing: str | None = None  # how the hand closed: "balanced", "force" or "squeeze" (protocol.py CLOSINGS)
     wall_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -264,6 +270,15 @@ class HandSimulator:
         no dynamics. Surface samples miss a finger that passes through a thin wall (a mug's
         handle) as a whole; the engine's convex-convex test does not, and overlapping links make
         the simulated hand explode. Keeps its own scene: do not mix with run()."""
+        obj = self._probe_object(T_palm_object, geometry)
+        c = self.client
+        with_object = self._overlap(q, obj)
+        # Contact points (unlike closest points) honour the ignore pairs set in _setup.
+        self_overlap = max([-cp[8] for cp in p.getContactPoints(self.body, self.body, physicsClientId=c)] + [0.0])
+        return with_object, self_overlap
+
+    def _probe_object(self, T_palm_object: np.ndarray, geometry: ObjectGeometry) -> int:
+        """The static scene's body of `geometry` (made on first use) placed at T_palm_object."""
         if self._probe_objects is None:
             self._setup(PROTOCOLS["cotograsp"])
             self._probe_objects = {}
@@ -274,10 +289,18 @@ class HandSimulator:
             self._probe_objects[key] = p.createMultiBody(0, col, -1, physicsClientId=c)
         obj = self._probe_objects[key]
         p.resetBasePositionAndOrientation(obj, T_palm_object[:3, 3], _quat(T_palm_object[:3, :3]), physicsClientId=c)
-        with_object = self._overlap(q, obj)
-        # Contact points (unlike closest points) honour the ignore pairs set in _setup.
-        self_overlap = max([-cp[8] for cp in p.getContactPoints(self.body, self.body, physicsClientId=c)] + [0.0])
-        return with_object, self_overlap
+        return obj
+
+    def closing_balance(self, q: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
+                        friction: float) -> bool:
+        """Whether the closing could press the object in balance with the joints at q (no
+        dynamics): forces on each closing finger's nearest point (CLOSING_REACH_M) and the palm's
+        contacts that cancel with `friction` (closing_forces.py). Same scene as static_overlaps."""
+        obj = self._probe_object(T_palm_object, geometry)
+        self._reset_joints(q)
+        p.performCollisionDetection(physicsClientId=self.client)
+        near = [cp for _, cp in self._nearest_per_finger(obj, CLOSING_REACH_M)]
+        return self._balanced_shares(obj, near, friction, self.hand.spec.squeeze.contact_force_n) is not None
 
     def _link_overlaps(self, q: np.ndarray, obj: int) -> dict[int, float]:
         """Deepest overlap (metres) of each overlapping hand link (pybullet index) with the object,
@@ -400,40 +423,66 @@ class HandSimulator:
                 out.append((joints, min(mine, key=lambda x: x[8])))
         return out
 
-    def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray, friction: float | None,
                  previous: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, int]:
         """The force-limited closing (module docstring): per joint (spec order) a position target
         and a torque cap (N m). Fingers with a link within CLOSING_REACH_M of the object close: the
         finger's nearest point moves along the line to the object, its target the gap plus
-        CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the hand's
-        contact force (squeeze.contact_force_n) on that point. Other fingers hold q_now at full
-        effort. previous: the last plan's (targets, caps), whose entries a finger already touching
-        the object keeps. Returns targets, caps and the number of closing fingers."""
+        CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the finger's
+        force on that point: the hand's contact force (squeeze.contact_force_n), or with a
+        `friction` (the balanced closing) the forces about it that balance on the object with
+        that friction (physics/closing_forces.py), where some do.
+        Other fingers hold q_now at full effort. previous: the last plan's
+        (targets, caps), whose targets a finger already touching the object keeps. Returns
+        targets, caps and the number of closing fingers."""
         force = self.hand.spec.squeeze.contact_force_n
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
+        near = self._nearest_per_finger(obj, CLOSING_REACH_M)
+        shares = None if friction is None else \
+            self._balanced_shares(obj, [cp for _, cp in near], friction, force)
         closing = 0
-        for joints, cp in self._nearest_per_finger(obj, CLOSING_REACH_M):
+        for k, (joints, cp) in enumerate(near):
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
-            if previous is not None and gap <= 0:  # touching: keeps the target it presses with
-                targets[joints], caps[joints] = previous[0][joints], previous[1][joints]
-                closing += 1
-                continue
+            press = force if shares is None else shares[k]
             u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
             J = self._point_jacobian(link, on_hand, joints)  # (3, n) this finger's joints
+            if previous is not None and gap <= 0:  # touching: keeps the target it presses with
+                targets[joints] = previous[0][joints]
+                caps[joints] = previous[1][joints] if shares is None else \
+                    np.minimum(caps[joints], _pressing_torques(J, press))
+                closing += 1
+                continue
             g = J.T @ u  # joint-space direction that moves the point into the object
             move = J @ g
             if np.linalg.norm(move) < 1e-9:
                 continue
             travel = max(gap, 0.0) + CLOSING_PRESS_M
             targets[joints] = np.clip(q_now[joints] + g * travel / np.linalg.norm(move), lower[joints], upper[joints])
-            caps[joints] = np.minimum(caps[joints], _pressing_torques(J, force))  # never above the URDF's effort
+            caps[joints] = np.minimum(caps[joints], _pressing_torques(J, press))  # never above the URDF's effort
             closing += 1
         return targets, caps, closing
+
+    def _balanced_shares(self, obj: int, finger_points: list[tuple], friction: float, force_n: float) -> np.ndarray | None:
+        """Per closing finger (its nearest point, a getClosestPoints row) the force (N) it presses
+        with so that the fingers' and the palm's contacts balance (closing_forces.py), or None."""
+        c = self.client
+        finger_links = {link for links, _ in self.fingers for link in links}
+        palm = [cp for cp in p.getContactPoints(self.body, obj, physicsClientId=c)
+                if cp[3] not in finger_links and cp[8] <= PALM_TOUCH_M]
+        rows = list(finger_points) + palm
+        if len(finger_points) < 1 or len(rows) < 2:
+            return None
+        points = np.array([cp[6] for cp in rows])  # on the object, palm frame
+        inward = -np.array([cp[7] for cp in rows])
+        centre = np.asarray(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0])
+        radius = max(float(np.linalg.norm(points - centre, axis=1).max()), BALANCE_MIN_RADIUS_M)
+        pressing = np.arange(len(rows)) < len(finger_points)
+        return balanced_forces(points, inward, pressing, centre, radius, friction, force_n)
 
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
             proto: Protocol, initial_penetration_m: float, closing: str | None = None,
             trace: list | None = None) -> SimResult:
-        """Simulate one grasp (module docstring). closing: "force" or "squeeze"; default the
+        """Simulate one grasp (module docstring). closing: "balanced", "force" or "squeeze"; default the
         protocol's. A list given as `trace` receives TraceFrames as the run goes (reading the
         state only: the outcome is the same with or without it)."""
         closing = closing or proto.closing
@@ -453,7 +502,7 @@ class HandSimulator:
         q_pre, opening = self._pregrasp(q, obj, lower, upper)
         self._reset_joints(q_pre)
         dt = proto.time_step_s
-        res = SimResult(True, "held", pregrasp_opening=opening, contact_friction=proto.friction)
+        res = SimResult(True, "held", pregrasp_opening=opening, contact_friction=proto.friction, closing=closing)
         phase, steps = ["approach"], [0]  # mutable: the phases below set them
 
         def record() -> None:
@@ -483,18 +532,19 @@ class HandSimulator:
             return float(np.linalg.norm(np.subtract(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0], placed)))
 
         stage_steps = n_close // RAMP_STAGES
-        approach_caps = self._approach_caps(obj) if closing == "force" else None  # "squeeze": full effort
+        approach_caps = None if closing == "squeeze" else self._approach_caps(obj)  # "squeeze": full effort
         for k in range(1, RAMP_STAGES + 1):  # ramp the targets: pre-grasp -> grasp
             self._set_targets(q_pre + (q - q_pre) * k / RAMP_STAGES, approach_caps)
             step(stage_steps)
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
-        if closing == "force":
+        if closing != "squeeze":  # "force" or "balanced"
+            balance_friction = proto.friction if closing == "balanced" else None
             ramp = RAMP_STAGES // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
             last_plan = None  # (targets, caps): what the touching fingers keep
             for plan in range(CLOSING_PLANS):
                 q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
-                targets, caps, fingers = self._closing(obj, q_now, lower, upper, last_plan)
+                targets, caps, fingers = self._closing(obj, q_now, lower, upper, balance_friction, last_plan)
                 last_plan = (targets, caps)
                 if plan == 0:
                     res.closing_fingers = fingers

@@ -36,6 +36,10 @@ class SynthesisOptions(BaseModel):
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
                                                      "at friction 0.6 first, then by balance (synthesis/stability.py; "
                                                      "measured neutral, so off)")
+    rank_by_closing_balance: bool = Field(False, description="rank first the grasps whose closing fingers can press "
+                                                             "the object in balance at friction 0.6 (the physics "
+                                                             "check's own contacts, physics/closing_forces.py), then "
+                                                             "by balance")
     rank_by_reach: bool = Field(False, description="rank the grasps with more fingers within the physics closing's "
                                                    "2 cm first, then by balance (synthesis/stability.py)")
     whole_surface_penetration: bool = Field(True, description="E_pen over every link's whole surface, not only the "
@@ -64,6 +68,7 @@ ABLATIONS: dict[str, dict] = {
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
     "reach-ranking": {"rank_by_reach": True},
+    "closing-balance-ranking": {"rank_by_closing_balance": True},
     "handprint-penetration": {"whole_surface_penetration": False},
     "opposition-poses": {"opposition_poses": True},
     "centroid-spen": {"sliced_self_penetration": False},

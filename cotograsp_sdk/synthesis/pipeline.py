@@ -30,7 +30,7 @@ from cotograsp_sdk.synthesis.force_closure import (contacts_in_force_closure, di
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
-from cotograsp_sdk.synthesis.stability import PartContacts, fingers_in_reach
+from cotograsp_sdk.synthesis.stability import STABILITY_FRICTION_MU, PartContacts, fingers_in_reach
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
 from cotograsp_sdk.topology.recognition import observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
@@ -144,8 +144,10 @@ class GraspSynthesizer:
                 break
             optimised, q, T = self._optimise(accepted, topo, geo, obj, stats)
             order = list(range(len(optimised)))
-            if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance:  # the most stable first (stability.py)
-                order.sort(key=lambda i: ((optimised[i].contact_closure <= 0) if opt.rank_by_closure else False,
+            if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance or opt.rank_by_closing_balance:
+                # the most stable first (stability.py)
+                order.sort(key=lambda i: (not optimised[i].closing_balanced if opt.rank_by_closing_balance else False,
+                                          (optimised[i].contact_closure <= 0) if opt.rank_by_closure else False,
                                           -optimised[i].fingers_in_reach if opt.rank_by_reach else 0,
                                           optimised[i].contact_imbalance if opt.rank_by_balance else 0.0))
             kept = []
@@ -304,6 +306,7 @@ class GraspSynthesizer:
         approach = np.eye(4)
         approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
         engine_pen, engine_self = self._engine_overlaps(q.numpy(), T_b, geo)
+        balanced = self._probe.closing_balance(q.numpy(), T_b, geo, STABILITY_FRICTION_MU)
         wrong = topo.id not in rec.tied
         penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
         overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
@@ -334,6 +337,7 @@ class GraspSynthesizer:
             contact_imbalance=round(imbalance, 4),
             contact_closure=round(closure, 5),
             fingers_in_reach=in_reach,
+            closing_balanced=balanced,
         )
 
     def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
