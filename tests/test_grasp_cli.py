@@ -49,7 +49,7 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
     assert data["stats"]["final_checks"] >= 2 and data["options"]["final_check"] is False
     assert set(g["energy"]) == {"dist", "pen", "spen", "joint", "rep", "wrench", "touch"} and g["energy"]["wrench"] == 0.0  # off by default
     assert 0.0 <= g["contact_imbalance"] <= 1.0 and isinstance(g["closing_balanced"], bool)
-    assert sim["closing"] == "force"  # the protocol's closing, recorded
+    assert sim["closing"] == "balanced"  # the protocol's closing, recorded
     assert set(data["timings_s"]) >= {"pose_sampling", "network", "label_check", "force_closure", "optimisation"}
     hand = load_hand("allegro")
     q = np.array([g["joints"][j] for j in hand.spec.joints])

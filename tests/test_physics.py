@@ -170,8 +170,8 @@ def test_shipped_hands_have_no_links_overlapping_at_rest(name):
 
 
 def test_protocol_names_pick_the_closing():
-    assert protocol("strict").closing == "force"
-    assert protocol("strict:balanced").closing == "balanced"
+    assert protocol("strict").closing == "balanced"
+    assert protocol("strict:force").closing == "force"
     ablation = protocol("strict:squeeze")
     assert ablation.closing == "squeeze" and ablation.force_n == 0.98 and ablation.name == "strict:squeeze"
     from cotograsp_sdk.errors import UnknownNameError

@@ -28,11 +28,13 @@ class Protocol:
     close_s: float = 0.25  # pre-grasp -> grasp, and grasp -> squeeze, each
     settle_s: float = 0.2
     wall_limit_s: float = 60.0  # bounded time per grasp
-    # How the hand closes after reaching the grasp (physics/simulate.py): "force" closes each
-    # finger near the object until it presses with squeeze.contact_force_n; "balanced" with
-    # forces about that which balance on the object (closing_forces.py); "squeeze" drives to
-    # the record's squeezed joints at full URDF effort (the seed's execution aid, for ablation).
-    closing: str = "force"
+    # How the hand closes after reaching the grasp (physics/simulate.py): "balanced" closes each
+    # finger near the object until it presses with forces about squeeze.contact_force_n that
+    # balance on the object (closing_forces.py; on 328 dev cells strict held 118 -> 122 of 160
+    # Allegro and 57 -> 63 of 168 Shadow grasps, docs/results.md); "force" with that force on
+    # every finger (until 2026-12-21); "squeeze" drives to the record's squeezed joints at full
+    # URDF effort (the seed's execution aid, for ablation).
+    closing: str = "balanced"
 
 
 PROTOCOLS = {
