@@ -6,13 +6,13 @@ off. Joints start at the pre-grasp (each finger opened until it is clear of the 
 close to q, each finger's torques capped as in the closing below (a finger whose q lies inside
 the object presses on it instead of driving in at full effort). Then every finger within
 CLOSING_REACH_M of the object closes onto it with its joint torques capped so that it presses
-with the hand's `squeeze.contact_force_n` (the protocol's `closing` "force"), or with forces
-about it that balance on the object ("balanced", closing_forces.py), planned CLOSING_PLANS
-times, so that a finger follows an object another one pushed, and holds that ("squeeze"
-drives to the record's squeezed joints at full URDF effort instead, for ablation). After settling, a constant force pushes the object
-along +x, -x, +y, -y, +z, -z for `hold_s` each. Success: the object stays within 2 cm of its
-settled position (and, for `strict`, turns less than 15 deg), and no hand-object contact
-force exceeds 500 N.
+with forces about the hand's `squeeze.contact_force_n` that balance on the object (the
+protocol's `closing` "balanced", closing_forces.py) or with that force itself ("force"),
+planned CLOSING_PLANS times, so that a finger follows an object another one pushed, and holds
+that ("squeeze" drives to the record's squeezed joints at full URDF effort instead, for
+ablation). After settling, a constant force pushes the object along +x, -x, +y, -y, +z, -z
+for `hold_s` each. Success: the object stays within 2 cm of its settled position (and, for
+`strict`, turns less than 15 deg), and no hand-object contact force exceeds 500 N.
 """
 
 from __future__ import annotations
@@ -431,10 +431,10 @@ class HandSimulator:
         CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the finger's
         force on that point: the hand's contact force (squeeze.contact_force_n), or with a
         `friction` (the balanced closing) the forces about it that balance on the object with
-        that friction (physics/closing_forces.py), where some do.
-        Other fingers hold q_now at full effort. previous: the last plan's
-        (targets, caps), whose targets a finger already touching the object keeps. Returns
-        targets, caps and the number of closing fingers."""
+        that friction (physics/closing_forces.py), where some do. Other fingers hold q_now at
+        full effort. previous: the last plan's (targets, caps), whose targets a finger already
+        touching the object keeps (and its caps, unless balanced). Returns targets, caps and the
+        number of closing fingers."""
         force = self.hand.spec.squeeze.contact_force_n
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
         near = self._nearest_per_finger(obj, CLOSING_REACH_M)
@@ -444,14 +444,14 @@ class HandSimulator:
         for k, (joints, cp) in enumerate(near):
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
             press = force if shares is None else shares[k]
-            u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
-            J = self._point_jacobian(link, on_hand, joints)  # (3, n) this finger's joints
             if previous is not None and gap <= 0:  # touching: keeps the target it presses with
                 targets[joints] = previous[0][joints]
                 caps[joints] = previous[1][joints] if shares is None else \
-                    np.minimum(caps[joints], _pressing_torques(J, press))
+                    np.minimum(caps[joints], _pressing_torques(self._point_jacobian(link, on_hand, joints), press))
                 closing += 1
                 continue
+            u = -np.asarray(cp[7])  # normal on the object points at the hand: into the object is -n
+            J = self._point_jacobian(link, on_hand, joints)  # (3, n) this finger's joints
             g = J.T @ u  # joint-space direction that moves the point into the object
             move = J @ g
             if np.linalg.norm(move) < 1e-9:
