@@ -8,6 +8,7 @@ own pose sampler for every topology of the hand; label consistency (predicted zo
 the template's, at most one difference) and the force-closure pass of the label-passed
 contact sets, per topology and group, next to the held-out hand configurations (the
 training domain). `--weights` probes another checkpoint of the hand (e.g. a training run's).
+`--weights universal` probes the universal network (network/universal.py) on each hand.
 `--probe-only` skips the speed measurements.
 """
 
@@ -160,7 +161,7 @@ def probe(hand_name: str, num_objects: int, weights: str | None = None, poses: i
     groups["palm"] = summary([r for r in rows.values() if r["palm"]])
     groups["palm-free"] = summary([r for r in rows.values() if not r["palm"]])
     data = HandDataset(hand, pred.workspace, pred.cfg, 16, HAND_VALIDATION_CONFIGS)
-    hand_metrics = evaluate(pred.model, data)
+    hand_metrics = evaluate(pred.model, data, frame=pred.frame)
     per_slot = hand_metrics.pop("label_consistency_per_slot", {})
     slot_of = {t.id: t.template.number - 1 for t in topologies}
     hand_groups = {}
@@ -185,7 +186,8 @@ def main() -> None:
     ap.add_argument("--hands", default="allegro,shadow")
     ap.add_argument("--objects", type=int, default=25, help="first N dev objects (the dev set has 25)")
     ap.add_argument("--poses", type=int, default=POSES_PER_TOPOLOGY, help="pose-sampler poses per object and topology")
-    ap.add_argument("--weights", help="probe this checkpoint instead of the shipped one (one hand only)")
+    ap.add_argument("--weights", help="probe this checkpoint instead of the shipped one (one hand only), or "
+                    "'universal': the universal network, on every --hands")
     ap.add_argument("--probe-only", action="store_true", help="skip the speed measurements")
     ap.add_argument("--out", default="benchmarks/results/network/network.json")
     ap.add_argument("--_speed", nargs=2, help=argparse.SUPPRESS)
@@ -197,8 +199,9 @@ def main() -> None:
     from cotograsp_sdk.io import atomic_write_json
 
     hands = args.hands.split(",")
-    if args.weights and len(hands) != 1:
-        ap.error("--weights needs exactly one --hands")
+    if args.weights and args.weights != "universal" and len(hands) != 1:
+        ap.error("--weights needs exactly one --hands (or is 'universal')")
+    from cotograsp_sdk.network.universal import UNIVERSAL, UNIVERSAL_WEIGHTS
     results = []
     for name in hands:
         row = {"hand": name}
@@ -206,7 +209,8 @@ def main() -> None:
             for mode in ("inference", "training"):
                 res = subprocess.run([sys.executable, __file__, "--_speed", name, mode], capture_output=True, text=True, check=True)
                 row.update(json.loads(res.stdout.strip().splitlines()[-1]))
-        ckpt = Path(args.weights) if args.weights else load_hand(name).embodiment.checkpoint_path
+        ckpt = UNIVERSAL_WEIGHTS if args.weights == UNIVERSAL else Path(args.weights) if args.weights else \
+            load_hand(name).embodiment.checkpoint_path
         meta = json.loads(ckpt.with_name("model.json").read_text())
         row.update({"checkpoint": os.path.relpath(ckpt.resolve(), Path(__file__).resolve().parents[1]),
                     "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],

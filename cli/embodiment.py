@@ -288,6 +288,7 @@ def cmd_add(args) -> int:
 
         ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
     network = network_statement(hand)
+    _prepare_network(hand, quiet=args.json)
     from cotograsp_sdk.physics.simulate import HandSimulator
 
     probe = HandSimulator(hand)
@@ -316,6 +317,31 @@ def cmd_add(args) -> int:
     return 0
 
 
+def _prepare_network(hand: Hand, quiet: bool) -> None:
+    """Load the network `coto grasp` will use and build the workspace it reads (the universal
+    network reads the hand's own, at its size), so the first grasp waits for neither."""
+    from cotograsp_sdk.handprint.workspace import WorkspaceParams
+    from cotograsp_sdk.network.checkpoint import load_workspace, read_meta
+    from cotograsp_sdk.network.inference import checkpoint_for
+
+    try:
+        path = checkpoint_for(hand)
+        w = read_meta(path)["workspace"]
+        if load_workspace(path) is not None:
+            return  # the checkpoint ships the workspace it reads
+    except (CotoError, KeyError, TypeError):
+        return  # no usable network: the statement says what is wrong and what to do
+    params = WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])
+    from tqdm import tqdm
+
+    with tqdm(total=1, desc="network workspace", unit="step", file=sys.stderr, disable=quiet) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        hand.workspace(params, progress=progress)
+
+
 def network_statement(hand: Hand) -> str:
     """Which contact network `coto grasp` will use for `hand`, and what to do when there is none."""
     info = _checkpoint_info(hand.embodiment.checkpoint_path)
@@ -325,10 +351,19 @@ def network_statement(hand: Hand) -> str:
     if not info["present"]:
         from cotograsp_sdk.network.inference import shared_checkpoint
 
+        from cotograsp_sdk.network.universal import UNIVERSAL_WEIGHTS
+
         shared = shared_checkpoint(hand)
         if shared is not None:
             return (f"{shared} (trained for hand {_checkpoint_info(shared).get('hand')!r}: the network cannot tell the "
                     "two apart, same zone centres and joint limits)")
+        if UNIVERSAL_WEIGHTS.is_file():
+            from cotograsp_sdk.network.checkpoint import read_meta
+
+            trained_on = ", ".join(read_meta(UNIVERSAL_WEIGHTS).get("hands", {}))
+            return (f"the universal network {UNIVERSAL_WEIGHTS} (trained across {trained_on}; this hand is new to it), "
+                    f"until it has its own: `coto train --hand {name} --from universal --max-minutes 10` fine-tunes "
+                    f"it for this hand; `coto grasp --hand {name} --no-network` needs no network")
         return f"none yet: {fallback}"
     if "problem" in info:
         return f"its checkpoint is unusable ({info['problem']}): {fallback}"

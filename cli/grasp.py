@@ -48,10 +48,12 @@ def register(sub) -> None:
                        help="switch on: " + option_help(SynthesisOptions, field))
     p.add_argument("--no-network", dest="use_network", action="store_false", default=True,
                    help="no-network baseline: template zones projected onto the object (needs no checkpoint)")
+    p.add_argument("--network", choices=("hand", "universal"), default=option_default(SynthesisOptions, "network"),
+                   help=option_help(SynthesisOptions, "network"))
     for field in ("pose_budget", "resample_budget"):
         p.add_argument("--" + field.replace("_", "-"), type=int, default=option_default(SynthesisOptions, field),
                        help=option_help(SynthesisOptions, field))
-    p.add_argument("--weights", help="network checkpoint (default: the hand's shipped one)")
+    p.add_argument("--weights", help="network checkpoint (default: as --network says)")
     add_json_flag(p)
     p.set_defaults(func=cmd_grasp)
 
@@ -59,7 +61,7 @@ def register(sub) -> None:
 def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
-    fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "pose_budget", "resample_budget")}
+    fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "network", "pose_budget", "resample_budget")}
     return validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
 
 

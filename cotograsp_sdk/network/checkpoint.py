@@ -81,12 +81,14 @@ def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int |
                same_surface: Callable[[dict | None], bool] | None = None) -> tuple[ContactTopologyNet, dict]:
     """The network of `weights`, after checking it belongs to this hand and spec, or (when
     `same_surface` says so of the record's "surface" fingerprint) to a hand the network cannot
-    tell from this one (handprint/fingerprint.py)."""
+    tell from this one (handprint/fingerprint.py), or is the universal network (any hand:
+    network/universal.py)."""
     if not weights.is_file():
         raise CotoError(f"checkpoint {weights} not found; train one with `coto train --hand {hand_name}`")
     meta = read_meta(weights)
     own = meta.get("hand") == hand_name and meta.get("spec_hash") == spec_hash
-    if not own and not (same_surface is not None and same_surface(meta.get("surface"))):
+    universal = meta.get("hand") == "universal" and bool(meta["config"].get("canonical_frame"))
+    if not (own or universal) and not (same_surface is not None and same_surface(meta.get("surface"))):
         raise CheckpointMismatchError(
             f"checkpoint {weights} was trained for hand {meta.get('hand')!r} (spec {meta.get('spec_hash')}), "
             f"not {hand_name!r} (spec {spec_hash}); retrain with `coto train --hand {hand_name}`")

@@ -33,6 +33,12 @@ class NetworkConfig:
     # is a small blob of space. Attention then runs over N_W / patch_size tokens; the decoder
     # still labels every workspace point (its own feature ++ its patch's token).
     patch_size: int = 8
+    # False: each patch token also gets a sinusoidal code of its index along the Hilbert order,
+    # which means a place only in the workspace the network was trained on. True (the universal
+    # network, network/universal.py): no index codes, tokens know where they are from their
+    # points' coordinates alone, read in the canonical hand frame, so any hand's workspace can
+    # be plugged in.
+    canonical_frame: bool = False
     aligned_gamma: float = 2.0
     # exp(-D_raw / projection_length_m): D_raw is in metres, so without a length scale
     # exp(-D) would be ~1 everywhere in reach and empty space would not fade.

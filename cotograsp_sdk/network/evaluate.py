@@ -18,19 +18,23 @@ def label_consistent(predicted: set[int], template: set[int]) -> bool:
 
 
 @torch.no_grad()
-def evaluate(model, dataset, batch_size: int = 16) -> dict:
+def evaluate(model, dataset, batch_size: int = 16, frame=None) -> dict:
     """Per-point accuracy, mean IoU over zones (background excluded), label-consistency pass
-    rate (predicted zone set vs the template's zone set), with z ~ N(0, I) as at inference."""
+    rate (predicted zone set vs the template's zone set), with z ~ N(0, I) as at inference.
+    frame: the network/universal.HandFrame the network reads this hand in (None: palm frame)."""
     model.eval()
     device = next(model.parameters()).device
     workspace = dataset.workspace.to(device)
+    if frame is not None:
+        workspace = frame.positions(workspace)
     correct = total = 0
     inter = torch.zeros(model.cfg.num_classes)
     union = torch.zeros(model.cfg.num_classes)
     consistent = samples = 0
     per_slot: dict[int, list[int]] = {}
     for points, slots, labels in dataset.validation_batches(batch_size):
-        pred = model(points.to(device), slots.to(device), workspace).argmax(-1).cpu()
+        points = points.to(device) if frame is None else frame.points(points.to(device))
+        pred = model(points, slots.to(device), workspace).argmax(-1).cpu()
         correct += int((pred == labels).sum())
         total += labels.numel()
         for c in range(1, model.cfg.num_classes):

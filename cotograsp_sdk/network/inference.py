@@ -1,6 +1,7 @@
 """Inference API: an object surface in the palm frame + topologies -> per-workspace-point zones.
 
     predictor = ContactPredictor(load_hand("allegro"))          # the hand's shipped checkpoint
+    ContactPredictor(load_hand("allegro"), "universal")          # the universal network
     pred = predictor.predict(points, normals, ["M3", "M21"], num_samples=8)
     pred.labels   # (T, S, W) zone id per workspace point (0 = no contact)
     pred.probs    # (T, S, W, C) class probabilities
@@ -22,6 +23,8 @@ from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.handprint.fingerprint import same_surface
 from cotograsp_sdk.network.checkpoint import load_model, load_workspace, read_meta
 from cotograsp_sdk.network.data import topology_index
+from cotograsp_sdk.network import universal
+from cotograsp_sdk.network.universal import UNIVERSAL, frame_for
 from cotograsp_sdk.zones import NUM_CLASSES
 
 
@@ -63,21 +66,42 @@ def shared_checkpoint(hand: Hand) -> Path | None:
     return None
 
 
+def checkpoint_for(hand: Hand, weights: str | Path | None = None) -> Path:
+    """The checkpoint a hand's grasps use: `weights` if given ("universal": the universal
+    network), else the hand's own, else one it shares with an installed hand, else the
+    universal network."""
+    if weights is not None and str(weights) == UNIVERSAL:
+        path = universal.UNIVERSAL_WEIGHTS
+    elif weights:
+        path = Path(weights)
+    else:
+        path = hand.embodiment.checkpoint_path or shared_checkpoint(hand) or universal.UNIVERSAL_WEIGHTS
+    if path == universal.UNIVERSAL_WEIGHTS and not path.is_file():
+        asked = weights is not None and str(weights) == UNIVERSAL
+        raise CotoError(f"the universal network is not installed ({path}); "
+                        + ("use the hand's own network (--network hand)" if asked else
+                           f"hand {hand.name!r} has no checkpoint of its own and shares none: train one with "
+                           f"`coto train --hand {hand.name}` and set `checkpoint:` in its YAML, or use the no-network "
+                           "mode (`coto grasp --no-network`)"))
+    return path
+
+
 class ContactPredictor:
     def __init__(self, hand: Hand, weights: str | Path | None = None):
-        path = Path(weights) if weights else hand.embodiment.checkpoint_path or shared_checkpoint(hand)
-        if path is None:
-            raise CotoError(f"hand {hand.name!r} declares no checkpoint and shares no installed hand's surface; train one "
-                            f"with `coto train --hand {hand.name}` and set `checkpoint:` in its YAML, or pass weights=")
+        path = checkpoint_for(hand, weights)
         self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES,
                                            same_surface=lambda theirs: same_surface(hand.fingerprint, theirs))
         self.cfg = self.model.cfg
         w = self.meta["workspace"]
+        # The universal network reads the hand's own workspace; a hand's network ships its own.
         shipped = load_workspace(path)
         self.workspace = shipped if shipped is not None else hand.workspace(
             WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
         if self.workspace.shape != (w["num_points"], 3):
             raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({w['num_points']}, 3)")
+        self.frame = frame_for(self.cfg, hand, self.workspace)
+        # What the network reads: the workspace in its frame (the palm frame but for the universal network).
+        self._network_workspace = self.workspace if self.frame is None else self.frame.positions(self.workspace)
         self.topologies = hand.topologies
         self.weights_path = path
         self.hand_classes = torch.zeros(NUM_CLASSES, dtype=torch.bool)
@@ -115,8 +139,10 @@ class ContactPredictor:
         pick = torch.randperm(len(points), generator=generator)[:n] if len(points) >= n else \
             torch.randint(len(points), (n,), generator=generator)
         cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(len(ids), -1, -1)
+        if self.frame is not None:
+            cloud = self.frame.points(cloud)
         slots = torch.tensor([topology_index(int(i[1:])) for i in ids])
-        encoding = self.model.encode(cloud, slots, self.workspace)
+        encoding = self.model.encode(cloud, slots, self._network_workspace)
         z = torch.randn(len(ids) * S, self.cfg.latent_dim, generator=generator)
         return encoding, z
 

@@ -3,7 +3,7 @@
     points (B, N, 6) --PointEncoder--> (B, N, F_P) --WorkspaceProjection--> (B, W, F_P)
     + Linear(workspace xyz): the per-point workspace features u
     patches of P consecutive (Hilbert-ordered) points --Linear--> (B, W/P, F_P)
-    ++ topology embedding F_T, + sinusoidal patch positions --Transformer--> tokens (B, W/P, D)
+    ++ topology embedding F_T, + sinusoidal patch positions (unless cfg.canonical_frame) --Transformer--> tokens (B, W/P, D)
     posterior (training): tokens ++ patch mean of MLP(one-hot labels) --PMA--SAB--> Z --> mu, logvar
     decoder, per workspace point: AdaLN(Linear(patch token) + u; z) --MLP--> (B, W, classes) logits;
     class = canonical zone id, 0 = none.
@@ -117,7 +117,8 @@ class ContactTopologyNet(nn.Module):
         u = self.projection(points, f, workspace, (g.distances, g.neighbours)) + self.position(workspace / POSITION_SCALE_M)
         patches = self.patch_embedding(u.reshape(B, W // P, P * u.shape[-1]))
         ft = self.topology_embedding(topology)[:, None].expand(-1, patches.shape[1], -1)
-        tokens = self.transformer(torch.cat([patches, ft], dim=-1) + self.positions[: patches.shape[1]])
+        x = torch.cat([patches, ft], dim=-1)
+        tokens = self.transformer(x if self.cfg.canonical_frame else x + self.positions[: patches.shape[1]])
         return Encoding(tokens, u)
 
     def posterior(self, enc: Encoding, labels: Tensor) -> tuple[Tensor, Tensor]:

@@ -50,6 +50,9 @@ class SynthesisOptions(BaseModel):
                                                       "from that configuration too (synthesis/pose_sampling.py)")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
+    network: Literal["hand", "universal"] = Field(
+        "hand", description="which contact network: the hand's own (else one it shares with an installed hand, else "
+                            "the universal one), or the universal network trained across hands (network/universal.py)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
     pose_budget: int = Field(DEFAULT_POSE_BUDGET, ge=1, le=10_000, description="poses tried per requested grasp")
     starts: tuple[Literal["canonical", "open", "straight"], ...] = Field(
@@ -62,6 +65,7 @@ ABLATIONS: dict[str, dict] = {
     "no-label-check": {"label_check": False},
     "no-force-closure": {"force_closure": False},
     "no-network": {"use_network": False},
+    "universal-network": {"network": "universal"},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
     "no-touch-energy": {"touch_energy": False},

@@ -22,6 +22,7 @@ from cotograsp_sdk.errors import EXIT_NOTHING_FOUND, CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.network.evaluate import label_consistent, zone_set
 from cotograsp_sdk.network.inference import ContactPredictor
+from cotograsp_sdk.network.universal import UNIVERSAL
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
@@ -78,6 +79,8 @@ class GraspSynthesizer:
         self.hand = hand
         self.options = options or SynthesisOptions()
         # The no-network baseline needs no checkpoint.
+        if weights is None and self.options.network == "universal":
+            weights = UNIVERSAL
         self.predictor = ContactPredictor(hand, weights) if self.options.use_network else None
         self._sampler: PoseSampler | None = None
         self._probe = None  # PyBullet scene for the final check's penetration test
