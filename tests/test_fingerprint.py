@@ -54,12 +54,17 @@ def test_a_renamed_copy_of_a_shipped_hand_uses_its_network(capsys, home, tmp_pat
     assert torch.equal(pa.labels, pb.labels)
 
 
-def test_a_changed_joint_limit_gets_no_shared_network(home, tmp_path):
+def test_a_changed_joint_limit_gets_no_shared_network_but_the_universal_one(home, tmp_path, monkeypatch):
     from cotograsp_cli.embodiment import network_statement
+    from cotograsp_sdk.network import universal
 
     hand = Hand(load_embodiment(_renamed_allegro(tmp_path, limit_change=0.05)))
+    assert network_statement(hand).startswith("the universal network")
+    assert ContactPredictor(hand).weights_path == universal.UNIVERSAL_WEIGHTS
+    # Without the universal network installed, nothing: the statement says what to do.
+    monkeypatch.setattr(universal, "UNIVERSAL_WEIGHTS", tmp_path / "absent" / "model.safetensors")
     assert network_statement(hand).startswith("none yet")
-    with pytest.raises(CotoError, match="shares no installed hand's surface"):
+    with pytest.raises(CotoError, match="has no checkpoint of its own and shares none"):
         ContactPredictor(hand)
 
 

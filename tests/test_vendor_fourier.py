@@ -38,7 +38,7 @@ def test_a_mimic_hand_onboards_and_grasps_without_a_network(capsys, tmp_path, mo
     code, out, err = run_cli(capsys, "embodiment", "add", str(fourier), "--json")
     assert code == 0, err
     added = json.loads(out)
-    assert added["workspace_points"] == 8192 and added["network"].startswith("none yet")
+    assert added["workspace_points"] == 8192 and added["network"].startswith("the universal network")
     assert added["physics_urdf"]["inertials_added"] == 6  # the wrist and the five tip frames
     assert ["R_index_proximal_link", "R_middle_proximal_link"] in added["physics_urdf"]["rest_overlaps"]
     grasps = tmp_path / "g.json"
