@@ -201,7 +201,7 @@ def main() -> None:
     hands = args.hands.split(",")
     if args.weights and args.weights != "universal" and len(hands) != 1:
         ap.error("--weights needs exactly one --hands (or is 'universal')")
-    from cotograsp_sdk.network.universal import UNIVERSAL, UNIVERSAL_WEIGHTS
+    from cotograsp_sdk.network.inference import checkpoint_for
     results = []
     for name in hands:
         row = {"hand": name}
@@ -209,8 +209,7 @@ def main() -> None:
             for mode in ("inference", "training"):
                 res = subprocess.run([sys.executable, __file__, "--_speed", name, mode], capture_output=True, text=True, check=True)
                 row.update(json.loads(res.stdout.strip().splitlines()[-1]))
-        ckpt = UNIVERSAL_WEIGHTS if args.weights == UNIVERSAL else Path(args.weights) if args.weights else \
-            load_hand(name).embodiment.checkpoint_path
+        ckpt = checkpoint_for(load_hand(name), args.weights)
         meta = json.loads(ckpt.with_name("model.json").read_text())
         row.update({"checkpoint": os.path.relpath(ckpt.resolve(), Path(__file__).resolve().parents[1]),
                     "checkpoint_mb": round(ckpt.stat().st_size / 2**20, 2), "train_steps": meta["steps"],

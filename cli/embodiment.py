@@ -279,14 +279,7 @@ def cmd_add(args) -> int:
                            finish=lambda folder: physics.update(write_physics_urdf(emb, folder / urdf_rel)))
     get_registry(refresh=True)
     hand = Hand(get_registry().get(emb.name))
-    from tqdm import tqdm
-
-    with tqdm(total=1, desc="workspace", unit="step", file=sys.stderr, disable=args.json) as bar:
-        def progress(done: int, total: int) -> None:
-            bar.total = total
-            bar.update(done - bar.n)
-
-        ws = hand.workspace(progress=progress)  # built once here, so the first grasp does not wait for it
+    ws = _workspace_with_bar(hand, WorkspaceParams(), "workspace", args.json)  # built once here, not at the first grasp
     network = network_statement(hand)
     _prepare_network(hand, quiet=args.json)
     from cotograsp_sdk.physics.simulate import HandSimulator
@@ -317,29 +310,33 @@ def cmd_add(args) -> int:
     return 0
 
 
-def _prepare_network(hand: Hand, quiet: bool) -> None:
-    """Load the network `coto grasp` will use and build the workspace it reads (the universal
-    network reads the hand's own, at its size), so the first grasp waits for neither."""
-    from cotograsp_sdk.handprint.workspace import WorkspaceParams
-    from cotograsp_sdk.network.checkpoint import load_workspace, read_meta
-    from cotograsp_sdk.network.inference import checkpoint_for
-
-    try:
-        path = checkpoint_for(hand)
-        w = read_meta(path)["workspace"]
-        if load_workspace(path) is not None:
-            return  # the checkpoint ships the workspace it reads
-    except (CotoError, KeyError, TypeError):
-        return  # no usable network: the statement says what is wrong and what to do
-    params = WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])
+def _workspace_with_bar(hand: Hand, params, desc: str, quiet: bool):
+    """hand.workspace(params), built (when not cached) under a progress bar."""
     from tqdm import tqdm
 
-    with tqdm(total=1, desc="network workspace", unit="step", file=sys.stderr, disable=quiet) as bar:
+    with tqdm(total=1, desc=desc, unit="step", file=sys.stderr, disable=quiet) as bar:
         def progress(done: int, total: int) -> None:
             bar.total = total
             bar.update(done - bar.n)
 
-        hand.workspace(params, progress=progress)
+        return hand.workspace(params, progress=progress)
+
+
+def _prepare_network(hand: Hand, quiet: bool) -> None:
+    """Build the workspace the network `coto grasp` will use reads, when its checkpoint does not
+    ship one (the universal network reads the hand's own, at its size), so the first grasp does
+    not wait for it."""
+    from cotograsp_sdk.network.checkpoint import load_workspace, read_meta, workspace_params_of
+    from cotograsp_sdk.network.inference import checkpoint_for
+
+    try:
+        path = checkpoint_for(hand)
+        params = workspace_params_of(read_meta(path))
+        if load_workspace(path) is not None:
+            return  # the checkpoint ships the workspace it reads
+    except (CotoError, KeyError, TypeError):
+        return  # no usable network: the statement says what is wrong and what to do
+    _workspace_with_bar(hand, params, "network workspace", quiet)
 
 
 def network_statement(hand: Hand) -> str:

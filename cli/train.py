@@ -150,11 +150,11 @@ def _out(args) -> Path:
 
 def _init_from(args):
     """The weights --from names, checked, or None."""
-    from cotograsp_sdk.network.universal import UNIVERSAL, UNIVERSAL_WEIGHTS
+    from cotograsp_sdk.network.universal import UNIVERSAL, weights_path
 
     if args.init_from is None:
         return None
-    path = UNIVERSAL_WEIGHTS if args.init_from == UNIVERSAL else Path(args.init_from)
+    path = weights_path(args.init_from)
     if not path.is_file():
         raise CotoError(f"--from {args.init_from}: no checkpoint at {path}"
                         + ("" if args.init_from == UNIVERSAL else "; give a model.safetensors path, or 'universal'"))

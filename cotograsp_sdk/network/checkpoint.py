@@ -18,9 +18,11 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from cotograsp_sdk.errors import CheckpointMismatchError, CotoError
+from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.io import atomic_write, atomic_write_json
 from cotograsp_sdk.network.config import NetworkConfig
 from cotograsp_sdk.network.model import ContactTopologyNet
+from cotograsp_sdk.network.universal import UNIVERSAL
 
 WEIGHTS_NAME = "model.safetensors"
 META_NAME = "model.json"
@@ -56,6 +58,12 @@ def load_workspace(weights: Path) -> torch.Tensor | None:
     return torch.from_numpy(points)
 
 
+def workspace_params_of(meta: dict) -> WorkspaceParams:
+    """The parameters of the workspace a checkpoint's network reads (its record's "workspace")."""
+    w = meta["workspace"]
+    return WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])
+
+
 def save_model(folder: Path, model: ContactTopologyNet, meta: dict) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     state = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
@@ -87,7 +95,7 @@ def load_model(weights: Path, hand_name: str, spec_hash: str, num_classes: int |
         raise CotoError(f"checkpoint {weights} not found; train one with `coto train --hand {hand_name}`")
     meta = read_meta(weights)
     own = meta.get("hand") == hand_name and meta.get("spec_hash") == spec_hash
-    universal = meta.get("hand") == "universal" and bool(meta["config"].get("canonical_frame"))
+    universal = meta.get("hand") == UNIVERSAL and bool(meta["config"].get("canonical_frame"))
     if not (own or universal) and not (same_surface is not None and same_surface(meta.get("surface"))):
         raise CheckpointMismatchError(
             f"checkpoint {weights} was trained for hand {meta.get('hand')!r} (spec {meta.get('spec_hash')}), "

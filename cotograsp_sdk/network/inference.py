@@ -19,9 +19,8 @@ from torch import Tensor
 
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
-from cotograsp_sdk.handprint.workspace import WorkspaceParams
 from cotograsp_sdk.handprint.fingerprint import same_surface
-from cotograsp_sdk.network.checkpoint import load_model, load_workspace, read_meta
+from cotograsp_sdk.network.checkpoint import load_model, load_workspace, read_meta, workspace_params_of
 from cotograsp_sdk.network.data import topology_index
 from cotograsp_sdk.network import universal
 from cotograsp_sdk.network.universal import UNIVERSAL, frame_for
@@ -70,10 +69,8 @@ def checkpoint_for(hand: Hand, weights: str | Path | None = None) -> Path:
     """The checkpoint a hand's grasps use: `weights` if given ("universal": the universal
     network), else the hand's own, else one it shares with an installed hand, else the
     universal network."""
-    if weights is not None and str(weights) == UNIVERSAL:
-        path = universal.UNIVERSAL_WEIGHTS
-    elif weights:
-        path = Path(weights)
+    if weights:
+        path = universal.weights_path(weights)
     else:
         path = hand.embodiment.checkpoint_path or shared_checkpoint(hand) or universal.UNIVERSAL_WEIGHTS
     if path == universal.UNIVERSAL_WEIGHTS and not path.is_file():
@@ -92,13 +89,12 @@ class ContactPredictor:
         self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES,
                                            same_surface=lambda theirs: same_surface(hand.fingerprint, theirs))
         self.cfg = self.model.cfg
-        w = self.meta["workspace"]
+        params = workspace_params_of(self.meta)
         # The universal network reads the hand's own workspace; a hand's network ships its own.
         shipped = load_workspace(path)
-        self.workspace = shipped if shipped is not None else hand.workspace(
-            WorkspaceParams(num_points=w["num_points"], num_configs=w["num_configs"], seed=w["seed"])).points
-        if self.workspace.shape != (w["num_points"], 3):
-            raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({w['num_points']}, 3)")
+        self.workspace = shipped if shipped is not None else hand.workspace(params).points
+        if self.workspace.shape != (params.num_points, 3):
+            raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({params.num_points}, 3)")
         self.frame = frame_for(self.cfg, hand, self.workspace)
         # What the network reads: the workspace in its frame (the palm frame but for the universal network).
         self._network_workspace = self.workspace if self.frame is None else self.frame.positions(self.workspace)

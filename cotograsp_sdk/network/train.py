@@ -195,7 +195,7 @@ def train(hand: Hand | list[Hand], cfg: NetworkConfig, out: Path, steps: int, ev
         except Exception as err:  # noqa: BLE001 - load_state_dict raises many kinds on another model's state
             raise _unresumable(state_path, err) from None
     net = torch.nn.parallel.DistributedDataParallel(model) if ctx.active else model
-    ws = sources[0].hand.workspace(workspace_params(cfg, workspace_configs)).params
+    ws = workspace_params(cfg, workspace_configs)
     meta = {"num_classes": cfg.num_classes,
             "workspace": {"num_points": ws.num_points, "num_configs": ws.num_configs, "seed": ws.seed},
             "sdk_version": __version__, "commit": _commit(), "seed": seed, "num_train_configs": num_train_configs,

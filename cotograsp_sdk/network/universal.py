@@ -32,6 +32,11 @@ UNIVERSAL_WEIGHTS = UNIVERSAL_DIR / "model.safetensors"
 UNIVERSAL = "universal"
 
 
+def weights_path(weights: str | Path) -> Path:
+    """A checkpoint named on the command line: "universal" is the shipped universal network."""
+    return UNIVERSAL_WEIGHTS if str(weights) == UNIVERSAL else Path(weights)
+
+
 @dataclass(frozen=True)
 class HandFrame:
     """Palm frame -> canonical hand frame: p_canonical = R (p_palm - origin)."""
