@@ -115,3 +115,14 @@ def test_universal_training_across_hands_then_any_hand_uses_it_and_fine_tunes_it
     assert model.cfg.canonical_frame
     with pytest.raises(CotoError, match="trained for hand 'allegro'"):
         load_model(tmp_path / "tuned" / "model.safetensors", "shadow", shadow.embodiment.spec_hash, 23)
+
+
+def test_coto_train_refuses_bad_universal_arguments_naming_them(capsys, tmp_path):
+    from helpers import run_cli
+
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--from", str(tmp_path / "none.safetensors"))
+    assert code == 1 and f"--from {tmp_path / 'none.safetensors'}: no checkpoint at" in err
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro,my.yaml", "--variants", "1")
+    assert code == 1 and "--variants: name installed hands in --hand" in err
+    code, _, err = run_cli(capsys, "train", "--hand", " , ")
+    assert code == 1 and "name a hand, or several separated by commas" in err
