@@ -1,9 +1,12 @@
 """The physics check's closing, ablated on the same grasps: every grasp of a `coto bench` run
-simulated again under each protocol with the force-limited closing and with the old squeeze
-(docs/physics.md), so only the closing differs.
+simulated again under each protocol with each closing (physics/protocol.py CLOSINGS;
+docs/physics.md), so only the closing differs.
 
     .venv/bin/python benchmarks/bench_closing.py runs/it_cells [--protocols strict,cotograsp] \
+        [--closings balanced,least-push] [--cells 100 --seed 0] \
         [--out benchmarks/results/closing.json] [--workers 2]
+
+--cells draws that many of the run's cells (unit files) at random, every grasp of each.
 
 Writes, per protocol and closing: grasps held / simulated and the failure classes
 (physics/outcome.py), and the run's folder, so the numbers can be traced.
@@ -52,15 +55,23 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run", help="a coto bench output folder (its units/ are read)")
     ap.add_argument("--protocols", default="strict,cotograsp")
+    ap.add_argument("--closings", default="balanced,least-push", help="comma list of physics/protocol.py CLOSINGS")
+    ap.add_argument("--cells", type=int, help="a random sample of this many cells (default: all)")
+    ap.add_argument("--seed", type=int, default=0, help="of the --cells sample")
     ap.add_argument("--out", default="benchmarks/results/closing.json")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = ap.parse_args()
     presets = [p.strip() for p in args.protocols.split(",") if p.strip()]
-    names = [f"{p}:{c}" for p in presets for c in ("force", "squeeze")]
+    names = [f"{p}:{c.strip()}" for p in presets for c in args.closings.split(",") if c.strip()]
     files = sorted(str(f) for f in Path(args.run, "units").glob("*/*/*.json"))
+    if args.cells is not None and args.cells < len(files):
+        import random
+
+        files = sorted(random.Random(args.seed).sample(files, args.cells))
     with ProcessPoolExecutor(args.workers, mp_context=SPAWN) as pool:
         rows = [r for unit in pool.map(_simulate_unit, [(f, names) for f in files]) for r in unit]
-    result = {"run": args.run, "grasps": len(rows), "protocols": {}}
+    result = {"run": args.run, "cells": len(files), "seed": args.seed if args.cells else None,
+              "grasps": len(rows), "protocols": {}}
     for name in names:
         outcomes = Counter(r[name] for r in rows)
         result["protocols"][name] = {"held": outcomes.get("held", 0), "simulated": len(rows),

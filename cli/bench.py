@@ -25,6 +25,8 @@ def register(sub) -> None:
     p.add_argument("--per", type=int, default=4, help="grasps per object and topology (default: 4)")
     add_protocol_flag(p, several=True, default=DEFAULT_PROTOCOLS)
     p.add_argument("--ablation", default="none", choices=list(ABLATIONS), help="pipeline variant (default: none)")
+    p.add_argument("--weights", help="network checkpoint of every cell, for one --hand: a path, or 'universal' "
+                                      "(default: each hand's own network)")
     p.add_argument("--out", help="output folder (results.json, report.md, manifest.json, units/)")
     p.add_argument("--resume", action="store_true", help="continue a run: finished cells are kept")
     p.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default: 0)")
@@ -51,6 +53,25 @@ def _load(path: str) -> dict:
     return data
 
 
+def _checked_weights(weights: str | None, hands: list[str]) -> str | None:
+    """--weights as the cells will load it (an absolute path, or "universal"), checked before any cell
+    runs: it must exist and suit the hand (a checkpoint is trained for one hand)."""
+    if weights is None:
+        return None
+    from cotograsp_sdk.hand import load_hand
+    from cotograsp_sdk.network.inference import ContactPredictor, checkpoint_for
+    from cotograsp_sdk.network.universal import UNIVERSAL
+
+    if weights != UNIVERSAL and len(hands) != 1:
+        raise CotoError(f"--weights {weights}: a checkpoint is for one hand; name it alone in --hand (got {', '.join(hands)})")
+    for h in hands:
+        hand = load_hand(h)
+        if not checkpoint_for(hand, weights).is_file():
+            raise CotoError(f"--weights {weights}: no checkpoint at {checkpoint_for(hand, weights)}")
+        ContactPredictor(hand, weights)  # refuses one trained for another hand, naming both
+    return weights if weights == UNIVERSAL else str(Path(weights).resolve())
+
+
 def cmd_bench(args) -> int:
     from cotograsp_sdk.benchmark.report import compare, compare_rows
     from cotograsp_sdk.benchmark.run import run
@@ -72,9 +93,11 @@ def cmd_bench(args) -> int:
     hands = get_registry().names() if args.hand == "all" else [h.strip() for h in args.hand.split(",")]
     for h in hands:
         get_registry().get(h)
+    weights = _checked_weights(args.weights, hands)
     protocols = args.protocol  # a tuple (common._protocol_list), the default included
     res = run(hands, args.objects, args.limit, args.topologies, args.per, protocols, Path(args.out), args.resume,
-              args.ablation, args.seed, args.workers, retries=args.retries, timeout_s=args.cell_timeout)
+              args.ablation, args.seed, args.workers, retries=args.retries, timeout_s=args.cell_timeout,
+              weights=weights)
     if args.json:
         print_json(res)
     else:

@@ -73,3 +73,18 @@ def test_bench_bad_input(capsys, tmp_path):
     assert code == 1 and "unknown hand 'nohand'" in err
     code, _, err = run_cli(capsys, "bench", "--compare", str(tmp_path), str(tmp_path))
     assert code == 1 and "no results.json there" in err
+
+
+def test_bench_weights_are_checked_before_any_cell_runs(capsys, tmp_path):
+    from cotograsp_sdk.hand import load_hand
+
+    out = tmp_path / "run"
+    code, _, err = run_cli(capsys, "bench", "--hand", "allegro,shadow", "--weights", "my.safetensors", "--out", str(out))
+    assert code == 1 and "--weights my.safetensors: a checkpoint is for one hand; name it alone in --hand" in err
+    code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--weights", str(tmp_path / "none.safetensors"),
+                           "--out", str(out))
+    assert code == 1 and f"no checkpoint at {tmp_path / 'none.safetensors'}" in err
+    shadow_weights = load_hand("shadow").embodiment.checkpoint_path
+    code, _, err = run_cli(capsys, "bench", "--hand", "allegro", "--weights", str(shadow_weights), "--out", str(out))
+    assert code == 1 and "was trained for hand 'shadow'" in err and "not 'allegro'" in err
+    assert not out.exists()  # refused before the run folder was made

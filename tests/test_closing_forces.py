@@ -5,16 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cotograsp_sdk.physics.closing_forces import BALANCE_MAX_SHARE, BALANCE_MIN_SHARE, balanced_forces
+from cotograsp_sdk.physics.closing_forces import (BALANCE_MAX_SHARE, BALANCE_MIN_SHARE, balanced_forces,
+                                                  least_push_forces)
 
 F = 5.0  # newtons, the hand's contact force
 CENTRE = np.zeros(3)
 
 
-def _balance(points, inward, pressing=None, friction=0.6):
+def _balance(points, inward, pressing=None, friction=0.6, solve=balanced_forces):
     points, inward = np.asarray(points, float), np.asarray(inward, float)
     pressing = np.ones(len(points), bool) if pressing is None else np.asarray(pressing)
-    return balanced_forces(points, inward, pressing, CENTRE, 0.03, friction, F)
+    return solve(points, inward, pressing, CENTRE, 0.03, friction, F)
 
 
 def test_an_antipodal_pinch_presses_evenly():
@@ -52,3 +53,28 @@ def test_the_palm_pushes_back_as_much_as_it_needs():
     f = _balance(points, inward, pressing=[True, False, False])
     assert f == pytest.approx([F], abs=1e-6)
     assert _balance(points[:1], inward[:1], pressing=[True]) is None  # without the palm it cannot
+
+
+def test_where_no_balance_exists_the_least_push_presses_as_lightly_as_allowed():
+    # Two fingers on the same side: any force pushes the object; the least is both at the minimum.
+    points, inward = [[0.03, 0.01, 0], [0.03, -0.01, 0]], [[-1, 0, 0], [-1, 0, 0]]
+    f = _balance(points, inward, solve=least_push_forces)
+    assert f == pytest.approx([BALANCE_MIN_SHARE * F] * 2, abs=1e-6)
+
+
+def test_the_least_push_equals_the_balance_where_one_exists():
+    fingers = [[0.03, 0.0, 0.0], [0.03, 0.0, 0.01], [0.03, 0.0, -0.01]]
+    points, inward = fingers + [[-0.03, 0.0, 0.0]], [[-1, 0, 0]] * 3 + [[1, 0, 0]]
+    assert _balance(points, inward, solve=least_push_forces) == pytest.approx(_balance(points, inward), abs=1e-4)
+
+
+def test_the_least_push_squeezes_a_pinch_hard_to_hold_an_unopposed_finger_by_friction():
+    # A pinch along x and a third finger pushing along -y that nothing opposes but the pinch's
+    # friction: at friction 0.01 even the hardest pinch (2 x 3 F x 0.01 = 0.3 N) cannot hold the
+    # third finger's least force (0.2 F = 1 N), so there is no balance; the least push presses
+    # the third finger as lightly as allowed and the pinch as hard as allowed.
+    points = [[0.03, 0, 0], [-0.03, 0, 0], [0, 0.03, 0]]
+    inward = [[-1, 0, 0], [1, 0, 0], [0, -1, 0]]
+    assert _balance(points, inward, friction=0.01) is None
+    f = _balance(points, inward, friction=0.01, solve=least_push_forces)
+    assert f == pytest.approx([BALANCE_MAX_SHARE * F, BALANCE_MAX_SHARE * F, BALANCE_MIN_SHARE * F], rel=1e-3)

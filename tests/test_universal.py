@@ -126,3 +126,19 @@ def test_coto_train_refuses_bad_universal_arguments_naming_them(capsys, tmp_path
     assert code == 1 and "--variants: name installed hands in --hand" in err
     code, _, err = run_cli(capsys, "train", "--hand", " , ")
     assert code == 1 and "name a hand, or several separated by commas" in err
+
+
+def test_a_missing_universal_network_is_named_with_what_to_use_instead(capsys, tmp_path, monkeypatch):
+    """Where the universal checkpoint is not installed, `coto grasp --network universal` says so
+    and points back to the hand's own network, exit 1."""
+    from helpers import run_cli
+
+    from cotograsp_sdk.network import universal
+
+    missing = tmp_path / "universal" / "model.safetensors"
+    monkeypatch.setattr(universal, "UNIVERSAL_WEIGHTS", missing)
+    code, _, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--network", "universal",
+                           "--num", "1", "--out", str(tmp_path / "g.json"))
+    assert code == 1
+    assert f"the universal network is not installed ({missing}); use the hand's own network (--network hand)" in err
+    assert not (tmp_path / "g.json").exists()

@@ -30,7 +30,7 @@ RESULTS_SCHEMA = "cotograsp-bench-results/2"
 
 
 def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
-         ablation: str, seed: int) -> list[WorkUnit]:
+         ablation: str, seed: int, weights: str | None = None) -> list[WorkUnit]:
     if ablation not in ABLATIONS:
         raise CotoError(f"unknown ablation {ablation!r}; valid: {', '.join(ABLATIONS)}")
     if per < 1:
@@ -46,16 +46,20 @@ def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per
         for i, ref in enumerate(refs):
             for t in ids:
                 units.append(WorkUnit(hand, ref.name, portable_path(ref.path), ref.scale, ref.target_size_m, t, per, seed + i,
-                                      protocols, ablation))
+                                      protocols, ablation, weights))
     return units
 
 
 def run(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
         out: Path, resume: bool, ablation: str = "none", seed: int = 0, workers: int | None = None,
-        progress: bool = True, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S) -> dict:
-    units = plan(hands, objects, limit, topologies, per, protocols, ablation, seed)
+        progress: bool = True, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S,
+        weights: str | None = None) -> dict:
+    """weights: the network checkpoint of every cell (a path, or "universal"; None: each hand's own)."""
+    units = plan(hands, objects, limit, topologies, per, protocols, ablation, seed, weights)
     params = {"hands": hands, "objects": objects, "limit": limit, "topologies": topologies, "per": per,
               "protocols": list(protocols), "ablation": ablation, "seed": seed}
+    if weights is not None:  # only then: runs made before --weights existed still resume
+        params["weights"] = weights
     run_summary = run_units(units, out, "bench", params, workers=workers, retries=retries, timeout_s=timeout_s,
                             resume=resume, progress=progress, describe="bench")
     results = read_results(out, units)
@@ -74,7 +78,7 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
     summary = summarise(cells, list(protocols), groups, failures)
     meta = {
         "sdk_version": __version__, "objects_spec": objects, "limit": limit, "topologies": topologies, "per": per,
-        "protocols": list(protocols), "ablation": ablation, "seed": seed, "cells": len(units),
+        "protocols": list(protocols), "ablation": ablation, "weights": weights, "seed": seed, "cells": len(units),
         "cells_run_now": run_summary.ran_now, "cells_failed": run_summary.failed,
         "wall_s_now": round(run_summary.wall_s, 1), "workers": workers or os.cpu_count(),
         "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,

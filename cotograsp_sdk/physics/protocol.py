@@ -32,7 +32,9 @@ class Protocol:
     # finger near the object until it presses with forces about squeeze.contact_force_n that
     # balance on the object (closing_forces.py; on 328 dev cells strict held 118 -> 122 of 160
     # Allegro and 57 -> 63 of 168 Shadow grasps, docs/results.md); "force" with that force on
-    # every finger (until 2026-12-21); "squeeze" drives to the record's squeezed joints at full
+    # every finger (until 2026-12-21); "least-push" as "balanced", but where no balance exists
+    # the forces that push the object least (closing_forces.py) instead of F on every finger;
+    # "squeeze" drives to the record's squeezed joints at full
     # URDF effort (the seed's execution aid, for ablation).
     closing: str = "balanced"
 
@@ -44,7 +46,7 @@ PROTOCOLS = {
 
 
 #: Closings a protocol name may ask for after a colon: `strict:squeeze`.
-CLOSINGS = ("balanced", "force", "squeeze")
+CLOSINGS = ("balanced", "least-push", "force", "squeeze")
 
 
 def protocol(name: str) -> Protocol:

@@ -27,7 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
-from cotograsp_sdk.physics.closing_forces import balanced_forces
+from cotograsp_sdk.physics.closing_forces import balanced_forces, least_push_forces
 from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
 from cotograsp_sdk.record import GraspRecord, SimulationRecord
 from cotograsp_sdk.tolerances import CLOSING_REACH_M
@@ -424,14 +424,16 @@ class HandSimulator:
         return out
 
     def _closing(self, obj: int, q_now: np.ndarray, lower: np.ndarray, upper: np.ndarray, friction: float | None,
-                 previous: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+                 previous: tuple[np.ndarray, np.ndarray] | None = None,
+                 least_push: bool = False) -> tuple[np.ndarray, np.ndarray, int]:
         """The force-limited closing (module docstring): per joint (spec order) a position target
         and a torque cap (N m). Fingers with a link within CLOSING_REACH_M of the object close: the
         finger's nearest point moves along the line to the object, its target the gap plus
         CLOSING_PRESS_M past the surface, each joint capped at the torque that puts the finger's
         force on that point: the hand's contact force (squeeze.contact_force_n), or with a
         `friction` (the balanced closing) the forces about it that balance on the object with
-        that friction (physics/closing_forces.py), where some do. Other fingers hold q_now at
+        that friction (physics/closing_forces.py), where some do (least_push: else the forces that
+        push the object least, the "least-push" closing). Other fingers hold q_now at
         full effort. previous: the last plan's (targets, caps), whose targets a finger already
         touching the object keeps (and its caps, unless balanced). Returns targets, caps and the
         number of closing fingers."""
@@ -439,7 +441,7 @@ class HandSimulator:
         targets, caps = q_now.copy(), np.asarray(self.efforts, dtype=float).copy()
         near = self._nearest_per_finger(obj, CLOSING_REACH_M)
         shares = None if friction is None else \
-            self._balanced_shares(obj, [cp for _, cp in near], friction, force)
+            self._balanced_shares(obj, [cp for _, cp in near], friction, force, least_push)
         closing = 0
         for k, (joints, cp) in enumerate(near):
             link, on_hand, gap = cp[3], np.asarray(cp[5]), cp[8]
@@ -462,9 +464,11 @@ class HandSimulator:
             closing += 1
         return targets, caps, closing
 
-    def _balanced_shares(self, obj: int, finger_points: list[tuple], friction: float, force_n: float) -> np.ndarray | None:
+    def _balanced_shares(self, obj: int, finger_points: list[tuple], friction: float, force_n: float,
+                         least_push: bool = False) -> np.ndarray | None:
         """Per closing finger (its nearest point, a getClosestPoints row) the force (N) it presses
-        with so that the fingers' and the palm's contacts balance (closing_forces.py), or None."""
+        with so that the fingers' and the palm's contacts balance (closing_forces.py), or None;
+        least_push: where they cannot, the forces that push the object least."""
         c = self.client
         finger_links = {link for links, _ in self.fingers for link in links}
         palm = [cp for cp in p.getContactPoints(self.body, obj, physicsClientId=c)
@@ -477,12 +481,13 @@ class HandSimulator:
         centre = np.asarray(p.getBasePositionAndOrientation(obj, physicsClientId=c)[0])
         radius = max(float(np.linalg.norm(points - centre, axis=1).max()), BALANCE_MIN_RADIUS_M)
         pressing = np.arange(len(rows)) < len(finger_points)
-        return balanced_forces(points, inward, pressing, centre, radius, friction, force_n)
+        solve = least_push_forces if least_push else balanced_forces
+        return solve(points, inward, pressing, centre, radius, friction, force_n)
 
     def run(self, q: np.ndarray, q_squeeze: np.ndarray, T_palm_object: np.ndarray, geometry: ObjectGeometry,
             proto: Protocol, initial_penetration_m: float, closing: str | None = None,
             trace: list | None = None) -> SimResult:
-        """Simulate one grasp (module docstring). closing: "balanced", "force" or "squeeze"; default the
+        """Simulate one grasp (module docstring). closing: one of protocol.py CLOSINGS; default the
         protocol's. A list given as `trace` receives TraceFrames as the run goes (reading the
         state only: the outcome is the same with or without it)."""
         closing = closing or proto.closing
@@ -539,12 +544,13 @@ class HandSimulator:
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
         if closing != "squeeze":  # "force" or "balanced"
-            balance_friction = proto.friction if closing == "balanced" else None
+            balance_friction = proto.friction if closing in ("balanced", "least-push") else None
             ramp = RAMP_STAGES // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
             last_plan = None  # (targets, caps): what the touching fingers keep
             for plan in range(CLOSING_PLANS):
                 q_now = np.array([p.getJointState(self.body, i, physicsClientId=c)[0] for i in self.joint_ids])
-                targets, caps, fingers = self._closing(obj, q_now, lower, upper, balance_friction, last_plan)
+                targets, caps, fingers = self._closing(obj, q_now, lower, upper, balance_friction, last_plan,
+                                                       least_push=closing == "least-push")
                 last_plan = (targets, caps)
                 if plan == 0:
                     res.closing_fingers = fingers
