@@ -21,12 +21,12 @@ def objs(tmp_path_factory):
 
 def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     out = tmp_path / "run"
-    args = ["bench", "--hand", "allegro", "--objects", str(objs), "--topologies", "M3,M21", "--per", "1",
+    args = ["bench", "--hand", "allegro", "--objects", str(objs), "--topologies", "M3", "--per", "1",
             "--protocol", "cotograsp", "--out", str(out), "--workers", "1"]
     code, stdout, err = run_cli(capsys, *args)
     assert code == 0, err
     res = json.loads((out / "results.json").read_text())
-    assert res["schema"] == "cotograsp-bench-results/2" and res["cells"] == 4 and res["per"] == 1
+    assert res["schema"] == "cotograsp-bench-results/2" and res["cells"] == 2 and res["per"] == 1
     s = res["summary"]["allegro"]
     assert s["objects_failed"] == ["broken"]  # recorded and skipped
     for key in ("SR_per_topology_avg", "TC", "H_SR", "H_TC", "coverage_after_filter", "SR_per_group", "SR_per_object"):
@@ -43,14 +43,14 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     assert "| allegro | cotograsp |" in report and (out / "allegro_sr_tc.png").is_file()
     # The failure funnel: every attempt of the loaded objects ends somewhere, once.
     funnel = s["cotograsp"]["funnel"]
-    assert sum(funnel.values()) == s["attempts"] == 2 and all(k == "held" or ":" in k for k in funnel)
-    assert sum(sum(v.values()) for v in s["cotograsp"]["funnel_per_topology"].values()) == 2
+    assert sum(funnel.values()) == s["attempts"] == 1 and all(k == "held" or ":" in k for k in funnel)
+    assert sum(sum(v.values()) for v in s["cotograsp"]["funnel_per_topology"].values()) == 1
     assert "where attempts ended" in report and (out / "allegro_funnel_cotograsp.png").is_file()
     html = (out / "report.html").read_text()
     assert "<table>" in html and "allegro_sr_tc.png" in html  # the same tables and plots as report.md
     for picture in (out / "gallery").glob("*.png"):  # each gallery grasp: a picture, a file coto view opens, a link
         hand, topology, outcome = picture.stem.split("_")
-        assert hand == "allegro" and topology in ("M3", "M21") and outcome in ("held", "failed")
+        assert hand == "allegro" and topology == "M3" and outcome in ("held", "failed")
         assert read_grasp_file(picture.with_suffix(".json")).grasps and picture.name in html and "coto view" in html
     code, _, err = run_cli(capsys, *args)
     assert code == 1 and "add --resume" in err

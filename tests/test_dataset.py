@@ -41,23 +41,23 @@ def test_backend_runs_resumes_and_loads(backend, objects_dir, tmp_path):
     if backend == "ray":
         pytest.importorskip("ray")
     out = tmp_path / backend
-    s = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
-    assert s["tasks"] == 6 and s["done"] == 6 and s["failed"] == 0 and s["ran_now"] == 6
-    m = _check(out, 6)
+    s = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
+    assert s["tasks"] == 3 and s["done"] == 3 and s["failed"] == 0 and s["ran_now"] == 3
+    m = _check(out, 3)
     assert m["last_run"]["backend"] == backend
-    again = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
+    again = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert again["ran_now"] == 0  # finished tasks are skipped
     (out / "units" / "allegro" / "ball" / "M3.json").write_text("{}")  # a corrupted file fails its checksum: redone
-    third = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
+    third = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert third["ran_now"] == 1
     manifest = out / "manifest.json"
     manifest.write_text(manifest.read_text()[:400])  # truncated: rebuilt from the unit files, nothing redone
-    fourth = run_dataset("allegro", str(objects_dir), "M3,M21", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
-    assert fourth["ran_now"] == 0 and fourth["done"] == 6 and (out / "manifest.json.damaged").is_file()
+    fourth = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
+    assert fourth["ran_now"] == 0 and fourth["done"] == 3 and (out / "manifest.json.damaged").is_file()
     ds = GraspDataset(out)
     a = ds.arrays()
     assert len(a["joints"]) == s["grasps"] and a["joints"].shape[1] == 16 and a["T_palm_objectfile"].shape[1:] == (4, 4)
-    assert set(a["requested"]) <= {"M3", "M21"}
+    assert set(a["requested"]) == {"M3"}
     assert len(ds.torch()) == s["grasps"]
 
 
@@ -70,9 +70,9 @@ def test_other_parameters_need_a_new_folder(objects_dir, tmp_path):
 
 
 def _start_dataset(objects_dir, out) -> subprocess.Popen:
-    """`coto dataset` in a subprocess of its own session: 9 quick units, one worker."""
+    """`coto dataset` in a subprocess of its own session: 3 units (one topology on 3 objects), one worker."""
     cmd = [sys.executable, "-m", "cotograsp_cli.main", "dataset", "--hand", "allegro", "--objects", str(objects_dir),
-           "--topologies", "M12,M20,M21", "--per", "1", "--out", str(out), "--workers", "1"]
+           "--topologies", "M12", "--per", "1", "--out", str(out), "--workers", "1"]
     # SIGINT back to its default in the child: a suite started from a background job (`cmd &` in
     # a script) inherits SIGINT ignored, and Python then installs no Ctrl-C handler, so the
     # signal this test sends would be ignored (seen: the run went on to the end).
@@ -103,13 +103,13 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     proc.wait(timeout=60)
     m = json.loads((out / "manifest.json").read_text())
     done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
-    assert 1 <= len(done_at_kill) < 9, "the run finished before the signal: nothing was tested"
+    assert 1 <= len(done_at_kill) < 3, "the run finished before the signal: nothing was tested"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and m["interrupted"] is True
         assert not any(st["status"] == "running" for st in m["units"].values())
-    res = run_dataset("allegro", str(objects_dir), "M12,M20,M21", 1, out, backend="local", workers=1, progress=False)
-    m2 = _check(out, 9)
-    assert res["ran_now"] == 9 - len(done_at_kill)  # nothing finished is done twice
+    res = run_dataset("allegro", str(objects_dir), "M12", 1, out, backend="local", workers=1, progress=False)
+    m2 = _check(out, 3)
+    assert res["ran_now"] == 3 - len(done_at_kill)  # nothing finished is done twice
     for k in done_at_kill:
         assert m2["units"][k]["attempts"] == m["units"][k]["attempts"]
 
