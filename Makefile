@@ -22,10 +22,8 @@ demo: setup
 	$(BIN)/coto grasp --hand allegro --topology M3 --num 2 --seed 0 --pose-budget 30 --out out/allegro_M3.json --render out/allegro_M3.png
 	$(BIN)/coto simulate out/allegro_M3.json --protocol strict
 
-# Two pytest workers, each test file on one (its module fixtures built once): the suite's
-# synthesis and simulation are single-threaded work, so 2 cores run it in about half the time.
 test: setup
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q
 
 # Benchmarks (minutes; results in benchmarks/results/).
 bench: setup

@@ -67,7 +67,9 @@ def main() -> None:
     if args.out:
         from cotograsp_sdk.io import atomic_write_json
 
-        atomic_write_json(args.out, {"a": args.a, "b": args.b, "protocol": args.protocol, "hands": report})
+        # The runs by folder name: their paths are this machine's.
+        atomic_write_json(args.out, {"a": Path(args.a).name, "b": Path(args.b).name, "protocol": args.protocol,
+                                     "hands": report})
         print(f"wrote {args.out}")
 
 

@@ -7,18 +7,9 @@ import tempfile
 
 import pytest
 
-# Keep the user's store and caches out of the tests; one shared cache per session (pytest-xdist's
-# workers inherit the first process's).
+# Keep the user's store and caches out of the tests; one shared cache per session.
 if "COTO_HOME" not in os.environ:
     os.environ["COTO_HOME"] = tempfile.mkdtemp(prefix="coto-test-home-")
-
-# Under pytest-xdist (`make test` runs 2 workers) each worker takes its share of the cores for
-# torch: two workers at 2 threads each on 2 cores spin against each other.
-_XDIST_WORKERS = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
-if _XDIST_WORKERS > 1:
-    import torch
-
-    torch.set_num_threads(max(1, (os.cpu_count() or 1) // _XDIST_WORKERS))
 
 
 def pytest_addoption(parser):

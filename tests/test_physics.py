@@ -176,7 +176,7 @@ def test_protocol_names_pick_the_closing():
     assert ablation.closing == "squeeze" and ablation.force_n == 0.98 and ablation.name == "strict:squeeze"
     from cotograsp_sdk.errors import UnknownNameError
 
-    with pytest.raises(UnknownNameError, match="valid: balanced, force, squeeze"):
+    with pytest.raises(UnknownNameError, match="valid: balanced, least-push, force, squeeze"):
         protocol("strict:grip")
     with pytest.raises(UnknownNameError, match="valid: cotograsp, strict"):
         protocol("loose")

@@ -168,7 +168,7 @@ def test_palm_pose_faces_the_object(hand_name, ball):
     hand = load_hand(hand_name)
     obj, geo = ball
     sampler = PoseSampler(hand, seed=1)
-    hp, hf = geo.hull.sample(500, return_index=True)
+    hp, hf = geo.hull.sample(500, return_index=True, seed=0)  # seeded: not the global RNG, which other tests move
     T = sampler.sample(frozenset({1, 10, 22}), hp, geo.hull.face_normals[hf], None)
     centre_in_palm = T[:3, 3]  # where the object's centre is, seen from the palm
     to_object = centre_in_palm - sampler.palm_contact_centre(frozenset({1}))  # zone 1 is the topology's palm zone
@@ -184,7 +184,7 @@ def test_palm_pose_lies_flat_on_a_box_face(hand_name, tmp_path):
     path = tmp_path / "box.stl"
     trimesh.creation.box(extents=(0.06, 0.05, 0.04)).export(path)
     geo = ObjectGeometry(load_object(path), resolution=24, use_cache=False)
-    hp, hf = geo.hull.sample(500, return_index=True)
+    hp, hf = geo.hull.sample(500, return_index=True, seed=0)  # seeded: not the global RNG, which other tests move
     sampler = PoseSampler(hand, seed=3)
     palm_zones = frozenset({1})
     for _ in range(5):
