@@ -70,7 +70,8 @@ def main() -> None:
         files = sorted(random.Random(args.seed).sample(files, args.cells))
     with ProcessPoolExecutor(args.workers, mp_context=SPAWN) as pool:
         rows = [r for unit in pool.map(_simulate_unit, [(f, names) for f in files]) for r in unit]
-    result = {"run": Path(args.run).name, "cells": len(files),  # by folder name: its path is this machine's "seed": args.seed if args.cells else None,
+    # The run by folder name: its path is this machine's.
+    result = {"run": Path(args.run).name, "cells": len(files), "seed": args.seed if args.cells else None,
               "grasps": len(rows), "protocols": {}}
     for name in names:
         outcomes = Counter(r[name] for r in rows)

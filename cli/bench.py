@@ -66,8 +66,9 @@ def _checked_weights(weights: str | None, hands: list[str]) -> str | None:
         raise CotoError(f"--weights {weights}: a checkpoint is for one hand; name it alone in --hand (got {', '.join(hands)})")
     for h in hands:
         hand = load_hand(h)
-        if not checkpoint_for(hand, weights).is_file():
-            raise CotoError(f"--weights {weights}: no checkpoint at {checkpoint_for(hand, weights)}")
+        path = checkpoint_for(hand, weights)
+        if not path.is_file():
+            raise CotoError(f"--weights {weights}: no checkpoint at {path}")
         ContactPredictor(hand, weights)  # refuses one trained for another hand, naming both
     return weights if weights == UNIVERSAL else str(Path(weights).resolve())
 

@@ -33,9 +33,9 @@ class Protocol:
     # balance on the object (closing_forces.py; on 328 dev cells strict held 118 -> 122 of 160
     # Allegro and 57 -> 63 of 168 Shadow grasps, docs/results.md); "force" with that force on
     # every finger (until 2026-12-21); "least-push" as "balanced", but where no balance exists
-    # the forces that push the object least (closing_forces.py) instead of F on every finger;
-    # "squeeze" drives to the record's squeezed joints at full
-    # URDF effort (the seed's execution aid, for ablation).
+    # the forces that push the object least (closing_forces.py) instead of F on every finger
+    # (measured neutral, 46 vs 46 of 86 grasps, docs/physics.md); "squeeze" drives to the
+    # record's squeezed joints at full URDF effort (the seed's execution aid, for ablation).
     closing: str = "balanced"
 
 

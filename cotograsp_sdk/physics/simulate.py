@@ -543,7 +543,7 @@ class HandSimulator:
             step(stage_steps)
         res.approach_displacement_m = moved_m()
         phase[0] = "closing"
-        if closing != "squeeze":  # "force" or "balanced"
+        if closing != "squeeze":  # "force", "balanced" or "least-push"
             balance_friction = proto.friction if closing in ("balanced", "least-push") else None
             ramp = RAMP_STAGES // CLOSING_PLANS  # each plan ramps its targets over its share of close_s
             last_plan = None  # (targets, caps): what the touching fingers keep
