@@ -63,3 +63,23 @@ def test_weighted_neighbour_sum_matches_naive_oracle_in_values_and_gradient():
     torch.testing.assert_close(fast, naive)
     torch.testing.assert_close(g_fast, g_naive)
     assert g_fast[0, index[0].flatten()].abs().sum() > 0 and g_fast[0].abs().sum() == g_fast[0, index[0].unique()].abs().sum()
+
+
+def test_neighbour_max_sends_the_gradient_of_a_tie_to_the_first_neighbour_as_max_does():
+    # integer features: many exact ties between different neighbours
+    g = torch.Generator().manual_seed(5)
+    x = torch.randint(0, 3, (2, 30, 6), generator=g).float()
+    graph = torch.randint(0, 30, (2, 30, 8), generator=g)
+    fast, g_fast = _values_and_grad(neighbour_max, x, graph)
+    naive, g_naive = _values_and_grad(neighbour_max_naive, x, graph)
+    assert torch.equal(fast, naive)
+    assert torch.equal(g_fast, g_naive)
+
+
+def test_first_argmax_over_neighbours_equals_max_indices():
+    from cotograsp_sdk.ops.neighbour_reduce import first_argmax_over_neighbours
+
+    g = torch.Generator().manual_seed(6)
+    for K in (1, 5, 8, 130):
+        xj = torch.randint(0, 4, (2, 20, K, 7), generator=g).float()
+        assert torch.equal(first_argmax_over_neighbours(xj), xj.max(dim=2).indices)

@@ -25,10 +25,23 @@ def neighbour_max(x: Tensor, graph: Tensor) -> Tensor:
     B, N, K = graph.shape
     with torch.no_grad():
         rows = (graph + torch.arange(B, device=graph.device)[:, None, None] * N).reshape(-1)
-        # max(...).indices: torch's argmax over a strided dim is ~10x slower on CPU
-        which = x.reshape(B * N, -1)[rows].view(B, N, K, -1).max(dim=2).indices  # (B, N, C) in 0..K-1
-        source = graph.gather(2, which)  # (B, N, C) in 0..N-1
+        # index_select: 3-4x faster than x[rows] for this many rows on CPU
+        xj = torch.index_select(x.reshape(B * N, -1), 0, rows).view(B, N, K, -1)  # (B, N, K, C)
+        source = graph.gather(2, first_argmax_over_neighbours(xj))  # (B, N, C) in 0..N-1
     return x.gather(1, source)
+
+
+def first_argmax_over_neighbours(xj: Tensor) -> Tensor:
+    """(B, N, K, C) -> (B, N, C) long: the first j in 0..K-1 where xj[b, i, j, c] is largest,
+    as `xj.max(dim=2).indices` gives it. Found as the largest K - j over the j equal to the
+    maximum: on CPU a max with indices over a strided dim took 2x as long as this, and argmax
+    10x (C = 64, K = 8, 2 threads). NaNs (a diverged run) map to the last j, not out of range."""
+    K = xj.shape[2]
+    if K > 127:  # K - j must fit int8
+        return xj.max(dim=2).indices
+    descending = torch.arange(K, 0, -1, dtype=torch.int8, device=xj.device).view(1, 1, K, 1)
+    is_max = (xj == xj.amax(dim=2, keepdim=True)).view(torch.int8)
+    return (K - (is_max * descending).amax(dim=2).long()).clamp_(max=K - 1)
 
 
 def neighbour_max_naive(x: Tensor, graph: Tensor) -> Tensor:
