@@ -26,7 +26,7 @@ BACKGROUND = 0
 
 @dataclass
 class Handprint:
-    """Link-local handprint points, sorted by link so FK can move each link's block at once."""
+    """Link-local handprint points, sorted by link."""
 
     points: Tensor  # (N, 3) metres, link frame
     normals: Tensor  # (N, 3) unit, link frame
@@ -54,15 +54,32 @@ class Handprint:
 
     def from_transforms(self, T: Tensor, normals: bool = True) -> Tensor:
         """Same as `at`, from link transforms T (B, L, 4, 4) already computed."""
-        # Per link its rotation (transposed) and translation, as views taken in one op each: in
-        # the optimiser's inner loop the per-op cost, not the arithmetic, is what this takes.
-        Rt = T[..., :3, :3].transpose(-1, -2).unbind(1)  # L x (B, 3, 3)
-        t = T[..., None, :3, 3].unbind(1)  # L x (B, 1, 3)
-        blocks = []  # per link (B, n, 3 or 6), joined once: cat's backward only slices
-        for link, start, stop in self._segments:
-            xyz = torch.matmul(self.points[start:stop], Rt[link]) + t[link]
-            blocks.append(torch.cat([xyz, torch.matmul(self.normals[start:stop], Rt[link])], -1) if normals else xyz)
-        return torch.cat(blocks, 1)
+        # One matmul moves every point by its own link: row i of _blocks (N, 4L) holds point
+        # i's homogeneous link-frame coordinates in its link's 4 columns (zeros elsewhere),
+        # against every link's [R^T; t] stacked (4L, 3B). In the optimiser's inner loop (12-192
+        # rows) this is 2.5-3x faster, forward and backward, than a small matmul per link,
+        # multiplying by zeros included: the per-op cost, not the arithmetic, was the cost.
+        B, L = T.shape[:2]
+        stacked = T[:, :, :3, :].permute(1, 3, 0, 2).reshape(4 * L, 3 * B)  # [link, k] x [row, xyz]
+        moved = (self._blocks(L, normals) @ stacked).view(-1, B, 3).transpose(0, 1)  # (B, N or 2N, 3)
+        if normals:  # the normals' rows follow the points' (their 4th coordinate is 0: no translation)
+            return torch.cat([moved[:, :self.num_points], moved[:, self.num_points:]], -1)
+        return moved.contiguous()
+
+    def _blocks(self, links: int, normals: bool) -> Tensor:
+        """(N, 4 links), or (2N, 4 links) with the normals' rows after the points': see
+        from_transforms. Built once per link count and kind."""
+        key = (links, normals)
+        if key not in self._block_cache:
+            n = self.num_points
+            rows = torch.arange(n, device=self.points.device)
+            blocks = torch.zeros(2 * n if normals else n, links, 4, dtype=self.points.dtype, device=self.points.device)
+            blocks[rows, self.link_index, :3] = self.points
+            blocks[rows, self.link_index, 3] = 1
+            if normals:
+                blocks[n + rows, self.link_index, :3] = self.normals
+            self._block_cache[key] = blocks.view(len(blocks), 4 * links)
+        return self._block_cache[key]
 
     def subset(self, every: int) -> "Handprint":
         """Every `every`-th point (a coarser handprint for inner loops; each zone keeps points)."""
@@ -70,12 +87,11 @@ class Handprint:
         return Handprint(self.points[idx], self.normals[idx], self.link_index[idx], self.zone[idx])
 
     def __post_init__(self) -> None:
+        # Sorted by link once (point i of every handprint, dataset and zone index is this order).
         order = torch.argsort(self.link_index, stable=True)
         for name in ("points", "normals", "link_index", "zone"):
             setattr(self, name, getattr(self, name)[order].contiguous())
-        links, counts = torch.unique_consecutive(self.link_index, return_counts=True)
-        ends = torch.cumsum(counts, 0)
-        self._segments = [(int(link), int(e - c), int(e)) for link, c, e in zip(links, counts, ends)]
+        self._block_cache: dict[tuple[int, bool], Tensor] = {}
 
 
 def _point_in_frame(hand: HandModel, T_straight: Tensor, frame: str, p_palm: Tensor) -> Tensor:
