@@ -80,9 +80,10 @@ def test_contract_handprint_points_are_fixed_material_points(hand):
 
 
 def test_contract_link_blocks_move_as_each_point_by_its_link(hand):
-    """Handprint.from_transforms moves each link's block of points at once (the optimiser's
-    inner loop); its naive twin moves every point by its own link's transform. Same points,
-    normals and gradients in q, for the handprint and the whole surface E_pen reads."""
+    """Handprint.from_transforms moves every point in one matmul against all links' stacked
+    transforms (the optimiser's inner loop); its naive twin moves every point by its own
+    link's transform. Same points, normals and gradients in q, for the handprint and the
+    whole surface E_pen reads."""
     for points in (hand.handprint, hand.surface):
         q = hand.model.random_q(4, torch.Generator().manual_seed(2)).requires_grad_(True)
         T = hand.model.link_transforms(q)
