@@ -4,8 +4,8 @@ import numpy as np
 import torch
 
 from cotograsp_sdk.ops.hilbert import hilbert_index, hilbert_order
-from cotograsp_sdk.ops.neighbour_reduce import (neighbour_max, neighbour_max_naive, weighted_neighbour_sum,
-                                                weighted_neighbour_sum_naive)
+from cotograsp_sdk.ops.neighbour_reduce import (first_argmax_over_neighbours, neighbour_max, neighbour_max_naive,
+                                                weighted_neighbour_sum, weighted_neighbour_sum_naive)
 from cotograsp_sdk.ops.sampling import farthest_point_sampling, farthest_point_sampling_naive, voxel_downsample
 
 
@@ -77,8 +77,6 @@ def test_neighbour_max_sends_the_gradient_of_a_tie_to_the_first_neighbour_as_max
 
 
 def test_first_argmax_over_neighbours_equals_max_indices():
-    from cotograsp_sdk.ops.neighbour_reduce import first_argmax_over_neighbours
-
     g = torch.Generator().manual_seed(6)
     for K in (1, 5, 8, 130):
         xj = torch.randint(0, 4, (2, 20, K, 7), generator=g).float()

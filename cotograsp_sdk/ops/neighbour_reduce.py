@@ -34,8 +34,9 @@ def neighbour_max(x: Tensor, graph: Tensor) -> Tensor:
 def first_argmax_over_neighbours(xj: Tensor) -> Tensor:
     """(B, N, K, C) -> (B, N, C) long: the first j in 0..K-1 where xj[b, i, j, c] is largest,
     as `xj.max(dim=2).indices` gives it. Found as the largest K - j over the j equal to the
-    maximum: on CPU a max with indices over a strided dim took 2x as long as this, and argmax
-    10x (C = 64, K = 8, 2 threads). NaNs (a diverged run) map to the last j, not out of range."""
+    maximum: on CPU a max with indices over a strided dim took 1.7x as long as this (14-15 vs
+    8.5-8.8 ms) and argmax 10x (B 16, N 512, K 8, C 64, 2 threads). NaNs (a diverged run)
+    map to the last j, not out of range."""
     K = xj.shape[2]
     if K > 127:  # K - j must fit int8
         return xj.max(dim=2).indices
