@@ -11,8 +11,9 @@ from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
-from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, contacts_in_force_closure, is_force_closure,
-                                                  project_zone_barycentres)
+from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, contacts_in_force_closure, ferrari_canny,
+                                                   is_force_closure, origin_separated,
+                                                   project_zone_barycentres)
 from cotograsp_sdk.synthesis.pose_sampling import PALM_STANDOFF_M, PoseSampler
 
 
@@ -58,6 +59,29 @@ def test_contact_wrenches_equal_the_contact_by_contact_construction():
         mu, edges = (0.3, 8) if k % 2 else (0.6, 4)
         assert np.array_equal(contact_wrenches(p, n, np.full(3, 0.01), 0.04, mu, edges),
                               naive(p, n, np.full(3, 0.01), 0.04, mu, edges))
+
+
+def test_a_set_found_separated_from_the_origin_is_not_in_force_closure():
+    """origin_separated only ever rejects: on random contact sets its naive twin, Qhull's
+    largest ball about the origin, finds none wherever it says separated; and it does reject
+    most of the sets that are not in force closure (what makes it worth running first)."""
+    rng = np.random.default_rng(1)
+    separated = not_closed = 0
+    for k in range(400):
+        m = int(rng.integers(2, 10))
+        p = rng.normal(size=(m, 3))
+        p *= 0.04 / np.linalg.norm(p, axis=1, keepdims=True)
+        n = -p / 0.04 + rng.normal(size=(m, 3)) * rng.uniform(0, 1.5)
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        if k % 3 == 0:
+            p[:, 2] *= 0.1  # flat sets: torques about one axis dominate
+        W = contact_wrenches(p, n, np.zeros(3), 0.04)
+        radius = ferrari_canny(W)
+        if origin_separated(W):
+            assert radius == -1.0
+            separated += 1
+        not_closed += radius == -1.0
+    assert 0.5 * not_closed < separated <= not_closed < 400
 
 
 def test_the_halved_cones_first_give_the_full_tests_verdict():
@@ -504,6 +528,43 @@ def test_penetration_depth_equals_its_lookup_of_every_point(ball):
     (g,) = torch.autograd.grad((depth ** 2).sum(), p)
     (g_naive,) = torch.autograd.grad((naive ** 2).sum(), p)
     assert torch.equal(g, g_naive) and g.abs().sum() > 0
+    xyz = p.detach().permute(2, 0, 1).contiguous().requires_grad_(True)  # coordinate-major, as E_pen reads the surface
+    by_axis = geo.penetration_depth_of_coordinates(xyz)
+    assert torch.equal(by_axis, depth)
+    (g_axis,) = torch.autograd.grad((by_axis ** 2).sum(), xyz)
+    assert torch.equal(g_axis.permute(1, 2, 0), g)
+
+
+def test_energy_terms_read_in_the_object_frame_equal_the_palm_frame_formulas(ball):
+    """GraspEnergy.terms moves the hand's points straight into the object's frame; its naive
+    twin moves them into the palm frame, then by the inverse object transform, and takes E_dist
+    as the least squared distance to the target zone's points. Same terms, same gradients."""
+    hand = load_hand("allegro")
+    obj, geo = ball
+    energy = GraspEnergy(hand, geo, whole_surface=True, touch=True, sliced_spen=True)
+    gen = torch.Generator().manual_seed(6)
+    q = hand.model.random_q(3, gen).requires_grad_(True)
+    T_po = refined_pose(torch.eye(4)[None].repeat(3, 1, 1), torch.tensor([[0.0, 0.06, 0.08]] * 3),
+                        torch.rand(3, 3, generator=gen))  # object in front of the palm, turned
+    z = hand.handprint.zone
+    targets = ContactTargets.from_lists([{10: torch.tensor([0.01, 0.0, 0.02]), 22: torch.tensor([-0.02, 0.0, 0.0])},
+                                         {3: torch.tensor([0.0, 0.02, 0.0])}, {}])
+    active = torch.zeros(3, 23, dtype=torch.bool)
+    active[:, [3, 10, 22]] = True
+    fast = energy.terms(q, T_po, targets, active, late=True)
+    T = hand.model.link_transforms(q)
+    R, t = T_po[:, :3, :3], T_po[:, None, :3, 3]
+    H = hand.handprint.from_transforms(T, normals=False)  # palm frame
+    d2 = torch.cdist(targets.points @ R.transpose(1, 2) + t, H).pow(2)
+    own = torch.where(targets.zone[..., None] == z[None, None], d2, torch.full_like(d2, float("inf")))
+    dist = torch.where(targets.mask, own.amin(-1), torch.zeros_like(targets.mask, dtype=d2.dtype)).sum(-1)
+    pen = geo.penetration_depth((hand.surface.from_transforms(T, normals=False) - t) @ R).sum(-1)
+    torch.testing.assert_close(fast["dist"], dist, atol=1e-7, rtol=1e-5)
+    torch.testing.assert_close(fast["pen"], pen, atol=1e-6, rtol=1e-5)
+    assert (dist[:2] > 0).all() and dist[2] == 0 and (pen > 0).any()  # the third row has no targets
+    (g_fast,) = torch.autograd.grad((fast["dist"] + fast["pen"]).sum(), q, retain_graph=True)
+    (g_naive,) = torch.autograd.grad((dist + pen).sum(), q)
+    torch.testing.assert_close(g_fast, g_naive, atol=1e-4, rtol=1e-3)
 
 
 def test_sliced_e_spen_sees_the_self_overlaps_pybullet_sees(ball):

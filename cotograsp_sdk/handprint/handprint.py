@@ -66,6 +66,18 @@ class Handprint:
             return torch.cat([moved[:, :self.num_points], moved[:, self.num_points:]], -1)
         return moved.contiguous()
 
+    def coordinates_from_transforms(self, T: Tensor) -> Tensor:
+        """(3, B, N) the points moved by link transforms T (B, L, 4, 4), coordinate-major: x, y
+        and z each a contiguous (B, N) block. The same one matmul as from_transforms, in the
+        order whose product needs no transpose, forward or backward (E_pen reads the whole
+        surface per axis: the (B, N, 3) layout's copies were a fifth of an optimiser step)."""
+        B, L = T.shape[:2]
+        key = (L, "coordinates")
+        if key not in self._block_cache:
+            self._block_cache[key] = self._blocks(L, False).T.contiguous()  # (4L, N)
+        stacked = T[:, :, :3, :].permute(2, 0, 1, 3).reshape(3 * B, 4 * L)  # [xyz, row] x [link, k]
+        return (stacked @ self._block_cache[key]).view(3, B, -1)
+
     def _blocks(self, links: int, normals: bool) -> Tensor:
         """(N, 4 links), or (2N, 4 links) with the normals' rows after the points': see
         from_transforms. Built once per link count and kind."""
@@ -91,7 +103,7 @@ class Handprint:
         order = torch.argsort(self.link_index, stable=True)
         for name in ("points", "normals", "link_index", "zone"):
             setattr(self, name, getattr(self, name)[order].contiguous())
-        self._block_cache: dict[tuple[int, bool], Tensor] = {}
+        self._block_cache: dict[tuple[int, bool | str], Tensor] = {}
 
 
 def _point_in_frame(hand: HandModel, T_straight: Tensor, frame: str, p_palm: Tensor) -> Tensor:

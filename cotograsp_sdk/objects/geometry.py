@@ -299,11 +299,15 @@ class ObjectGeometry:
         in _penetrable_box are looked up: elsewhere every grid node a lookup would read is
         outside both, so the depth is exactly 0 with a zero gradient, as the lookup would give.
         Most of a hand's surface is there (over 90 % of it in the optimiser's batches)."""
+        return self.penetration_depth_of_coordinates(points.movedim(-1, 0))
+
+    def penetration_depth_of_coordinates(self, xyz: Tensor) -> Tensor:
+        """penetration_depth of points given coordinate-major: xyz (3, ...) -> (...) metres."""
         lo, hi = self._penetrable_box
-        x, y, z = points.unbind(-1)  # per axis: 3x faster than comparing (..., 3) with a broadcast (3,)
+        x, y, z = xyz  # per axis: 3x faster than comparing (..., 3) with a broadcast (3,)
         near = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]) & (z >= lo[2]) & (z <= hi[2])
-        sdf, depth = self.signed_distance_and_physics_depth(points[near])
-        return torch.zeros(points.shape[:-1], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
+        sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
+        return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
 
     @cached_property
     def _penetrable_box(self) -> tuple[Tensor, Tensor]:

@@ -111,19 +111,22 @@ class GraspEnergy:
         """q (B, D) rad; T_palm_object (B, 4, 4) object centred frame -> palm; active_zones (B, NUM_CLASSES) bool.
         Returns (B,) per term."""
         hand = self.hand
-        T = hand.model.link_transforms(q)
-        H = self.handprint.from_transforms(T, normals=False)  # (B, N, 3) palm frame
+        T = hand.model.link_transforms(q)  # (B, L, 4, 4) link -> palm
+        # Every term but E_spen is read in the object's centred frame: the object transform is
+        # folded into the link transforms (B x L 4x4 products), so the one matmul that moves
+        # the points puts them there, instead of a (B, N, 3) x (3, 3) product per point set
+        # (13 % of an iteration at 192 rows). Distances do not depend on the frame.
+        T_object_link = _rigid_inverse(T_palm_object)[:, None] @ T  # (B, L, 4, 4) link -> object centred
+        H = self.handprint.from_transforms(T_object_link, normals=False)  # (B, N, 3) object frame
         zone = self.handprint.zone
-        R, t = T_palm_object[:, :3, :3], T_palm_object[:, None, :3, 3]
         # E_dist: each zone target to the nearest handprint point of its own zone, squared (m^2).
-        goal = targets.points @ R.transpose(1, 2) + t  # (B, K, 3) palm frame
-        d2 = torch.cdist(goal, H).pow(2)  # (B, K, N)
-        same = targets.zone[..., None] == zone[None, None]
-        own_zone_d2 = torch.where(same, d2, torch.full_like(d2, 1e3))  # other zones' points out of reach
-        e_dist = (own_zone_d2.amin(-1) * targets.mask).sum(-1)
+        # That point is found without gradients, then moved with them: the minimum's gradient
+        # is that point's alone, and the (B, K, N) distances' backward was a tenth of an iteration.
+        nearest, reachable = self._own_zone_nearest(targets, H.detach())  # (B, K) indices into H
+        X = torch.gather(H, 1, nearest[..., None].expand(-1, -1, 3))  # (B, K, 3)
+        e_dist = (((X - targets.points) ** 2).sum(-1) * (targets.mask & reachable)).sum(-1)
         # Object SDF at the sub-sampled hand points (object frame), metres.
-        Hs, zs = H[:, self.every], zone[self.every]
-        Ho = (Hs - t) @ R
+        Ho, zs = H[:, self.every], zone[self.every]
         sdf = self.geo.signed_distance(Ho)  # (B, N/stride)
         # E_pen: depth inside the mesh or inside the convex parts PyBullet collides with (which
         # fill cavities), summed over the sub-sampled handprint, or with whole_surface over every
@@ -132,8 +135,8 @@ class GraspEnergy:
         # final check refused for penetration. Covering them alone held fewer grasps; with
         # E_touch pulling more of the hand onto the object, more held (results.md).
         if self.whole_surface:
-            Xo = (hand.surface.from_transforms(T, normals=False) - t) @ R  # (B, M, 3) object frame
-            e_pen = self.geo.penetration_depth(Xo).sum(-1)
+            Xo = hand.surface.coordinates_from_transforms(T_object_link)  # (3, B, M) object frame
+            e_pen = self.geo.penetration_depth_of_coordinates(Xo).sum(-1)
         else:
             e_pen = self.geo.penetration_depth(Ho).sum(-1)
         # E_touch: each requested zone's nearest (sub-sampled) point onto the object, squared
@@ -155,21 +158,28 @@ class GraspEnergy:
                 out["spen"] = torch.relu(self.tau - self.collision.centroid_gaps(T)).sum(-1)
             inactive = ~active_zones[:, zs]  # (B, N/stride)
             out["rep"] = (torch.relu(REPULSION_MARGIN_M - sdf) * inactive).sum(-1)
-            out["wrench"] = self._wrench(H, own_zone_d2.argmin(-1), targets.zone, targets.mask, R, t) \
+            out["wrench"] = self._wrench(X, targets.zone, targets.mask) \
                 if self.w["wrench"] > 0 else torch.zeros_like(e_dist)
         else:
             zero = torch.zeros_like(e_dist)
             out["spen"], out["rep"], out["wrench"] = zero, zero, zero
         return out
 
-    def _wrench(self, H: Tensor, contact: Tensor, zone: Tensor, mask: Tensor, R: Tensor, t: Tensor) -> Tensor:
+    def _own_zone_nearest(self, targets: ContactTargets, H: Tensor) -> Tensor:
+        """(B, K) per target the index of its own zone's handprint point nearest it (H (B, N, 3),
+        the same frame as the targets), and (B, K) whether its zone has handprint points (else
+        the index is arbitrary: a padded target's zone 0 has none)."""
+        d = torch.cdist(targets.points, H)  # (B, K, N) metres
+        other_zone = targets.zone[..., None] != self.handprint.zone[None, None]
+        closest, index = d.masked_fill_(other_zone, float("inf")).min(-1)
+        return index, torch.isfinite(closest)
+
+    def _wrench(self, Xo: Tensor, zone: Tensor, mask: Tensor) -> Tensor:
         """E_wrench (unitless: synthesis/stable_targets.py's residual, weighted by part_weights) of the
         hand's own contacts: per target zone (zone, mask (B, K)) its handprint point nearest the
-        target (contact (B, K) indices into H (B, N, 3), palm frame), with the object's inward
-        SDF normal there. Normal forces that cancel, one per finger, are what the force-limited
-        closing needs not to push the object away."""
-        X = torch.gather(H, 1, contact[..., None].expand(-1, -1, 3))  # (B, K, 3) palm frame
-        Xo = (X - t) @ R  # object centred frame
+        target (Xo (B, K, 3), object centred frame), with the object's inward SDF normal there.
+        Normal forces that cancel, one per finger, are what the force-limited closing needs not
+        to push the object away."""
         with torch.enable_grad():
             probe = Xo if Xo.requires_grad else Xo.detach().requires_grad_(True)
             (g,) = torch.autograd.grad(self.geo.signed_distance(probe).sum(), probe, create_graph=Xo.requires_grad)
@@ -222,6 +232,16 @@ def part_weights(zone: Tensor, mask: Tensor) -> Tensor:
     per_part = torch.nn.functional.one_hot(part, len(PART_ZONE_IDS)) * mask[..., None]  # (B, K, parts)
     count = per_part.sum(1).gather(1, part)  # (B, K)
     return mask / count.clamp_min(1)
+
+
+def _rigid_inverse(T: Tensor) -> Tensor:
+    """(B, 4, 4) rigid transforms -> their inverses [R^T, -R^T t] (differentiable)."""
+    R_inv = T[:, :3, :3].transpose(1, 2)
+    out = torch.zeros_like(T)
+    out[:, :3, :3] = R_inv
+    out[:, :3, 3] = -(R_inv @ T[:, :3, 3:])[..., 0]
+    out[:, 3, 3] = 1
+    return out
 
 
 def _clamp_norm(x: Tensor, limit: float) -> Tensor:

@@ -25,6 +25,11 @@ MAX_PROJECTION_M = 0.03
 #: "Strictly inside": every hull facet must pass the origin by at least this margin
 #: (wrench units: newtons, torques divided by the object's radius).
 INTERIOR_MARGIN = 1e-6
+#: Steps of Gilbert's min-norm-point iteration that origin_separated spends looking for a
+#: direction that separates the origin from the wrenches before Qhull is asked (each step one
+#: (m, 6) product; 9 in 10 of the network's contact sets fail the check, most of them found
+#: separated in a few steps, and a 6-D hull costs 1-2 ms).
+SEPARATION_STEPS = 24
 
 
 def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
@@ -71,6 +76,33 @@ def is_force_closure(wrenches: np.ndarray) -> bool:
     return ferrari_canny(wrenches) > 0
 
 
+def origin_separated(wrenches: np.ndarray) -> bool:
+    """True when a unit direction d is found with w . d <= INTERIOR_MARGIN / 2 for every wrench w
+    (m, 6): the hull then lies in that half-space, so its largest ball about the origin is no
+    wider than INTERIOR_MARGIN / 2 and ferrari_canny says -1. False proves nothing (Qhull decides).
+    Tried: the least singular direction (both signs; wrenches in one hyperplane through the
+    origin, as of two contacts), then Gilbert's steps towards the hull's point nearest the origin."""
+    W = np.asarray(wrenches, dtype=float)
+    limit = INTERIOR_MARGIN / 2
+    if len(W) < 7:
+        return True  # ferrari_canny: fewer than 7 points span no 6-D hull
+    d = np.linalg.svd(W, full_matrices=False)[2][-1]
+    s = W @ d
+    if s.max() <= limit or -s.min() <= limit:
+        return True
+    x = W.mean(0)  # a point of the hull; each step moves it towards the origin along the hull
+    for _ in range(SEPARATION_STEPS):
+        norm = np.linalg.norm(x)
+        if norm <= limit:
+            return False  # the origin is (nearly) in the hull
+        s = W @ x
+        if -s.min() / norm <= limit:  # every w . (-x / |x|) <= limit
+            return True
+        step = W[int(s.argmin())] - x  # towards the support point in direction -x
+        x = x + np.clip(-(x @ step) / (step @ step), 0.0, 1.0) * step
+    return False
+
+
 def contacts_in_force_closure(points: np.ndarray, inward_normals: np.ndarray, radius_m: float) -> bool:
     """Whether K contacts (object centred frame, metres; inward unit normals) are in force
     closure with FRICTION_MU cones of FRICTION_EDGES edges. Every other edge of each cone is
@@ -81,6 +113,8 @@ def contacts_in_force_closure(points: np.ndarray, inward_normals: np.ndarray, ra
     0.037, full hull refused), which is now the pass it is. A power grasp's 15-18 contacts took
     50 ms per 6-D hull, its halved cones 9 ms."""
     wrenches = contact_wrenches(points, inward_normals, np.zeros(3), radius_m)
+    if origin_separated(wrenches):  # then the halved cones, a subset, are too: both verdicts False
+        return False
     halved = wrenches.reshape(len(points), FRICTION_EDGES, 6)[:, ::2].reshape(-1, 6)
     return is_force_closure(halved) or is_force_closure(wrenches)
 

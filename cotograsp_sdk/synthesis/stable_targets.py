@@ -39,15 +39,22 @@ def stable_targets(contacts: dict[int, np.ndarray], nearest, radius_m: float, rn
         rng: draws the candidate subsets and combinations.
     A zone none of whose points lies within MAX_PROJECTION_M of the object has no target.
     """
-    zones, cand_p, cand_n = [], [], []
+    queried, queries = [], []  # per zone with points: its barycentre, then its kept points
     for z in sorted(contacts):
         pts = np.asarray(contacts[z], dtype=float)
         if len(pts) == 0:
             continue
         order = np.argsort(np.linalg.norm(pts - pts.mean(0), axis=1))  # first: nearest the barycentre
         keep = order[:1].tolist() + rng.permutation(order[1:])[:CANDIDATES_PER_ZONE - 1].tolist()
-        p, n, d = nearest(np.concatenate([pts.mean(0, keepdims=True), pts[keep]]))
-        p, n, d = np.asarray(p), np.asarray(n), np.asarray(d)
+        queried.append(z)
+        queries.append(np.concatenate([pts.mean(0, keepdims=True), pts[keep]]))
+    if not queried:
+        return {}, {}
+    # One nearest-surface query for every zone's points (each point's answer is its own).
+    p_all, n_all, d_all = (np.asarray(a) for a in nearest(np.concatenate(queries)))
+    zones, cand_p, cand_n = [], [], []
+    for z, (lo, hi) in zip(queried, _spans([len(x) for x in queries])):
+        p, n, d = p_all[lo:hi], n_all[lo:hi], d_all[lo:hi]
         ok = d <= MAX_PROJECTION_M
         if not ok.any():
             continue
@@ -63,3 +70,9 @@ def stable_targets(contacts: dict[int, np.ndarray], nearest, radius_m: float, rn
     N = np.stack([cand_n[k][pick[:, k]] for k in range(len(zones))], axis=1)
     best = int(np.argmin(wrench_residual(P, N, radius_m)))
     return {z: P[best, k] for k, z in enumerate(zones)}, {z: N[best, k] for k, z in enumerate(zones)}
+
+
+def _spans(sizes: list[int]) -> list[tuple[int, int]]:
+    """[(start, end)] of consecutive blocks of these sizes."""
+    ends = np.cumsum(sizes).tolist()
+    return list(zip([0] + ends[:-1], ends))

@@ -83,7 +83,7 @@ def test_contract_link_blocks_move_as_each_point_by_its_link(hand):
     """Handprint.from_transforms moves every point in one matmul against all links' stacked
     transforms (the optimiser's inner loop); its naive twin moves every point by its own
     link's transform. Same points, normals and gradients in q, for the handprint and the
-    whole surface E_pen reads."""
+    whole surface E_pen reads; coordinates_from_transforms gives the same points (3, B, N)."""
     for points in (hand.handprint, hand.surface):
         q = hand.model.random_q(4, torch.Generator().manual_seed(2)).requires_grad_(True)
         T = hand.model.link_transforms(q)
@@ -91,6 +91,12 @@ def test_contract_link_blocks_move_as_each_point_by_its_link(hand):
         p, n = transform_points(T, points.points, points.link_index, points.normals)
         naive = torch.cat([p, n], -1)
         torch.testing.assert_close(fast, naive, atol=1e-6, rtol=0)
+        xyz = points.coordinates_from_transforms(T)
+        torch.testing.assert_close(xyz.permute(1, 2, 0), p, atol=1e-6, rtol=0)
+        w = torch.randn(p.shape, generator=torch.Generator().manual_seed(5))
+        (g_xyz,) = torch.autograd.grad((xyz.permute(1, 2, 0) * w).sum(), q, retain_graph=True)
+        (g_p,) = torch.autograd.grad((p * w).sum(), q, retain_graph=True)
+        torch.testing.assert_close(g_xyz, g_p, atol=1e-4, rtol=1e-4)
         w = torch.randn(fast.shape, generator=torch.Generator().manual_seed(3))
         (g_fast,) = torch.autograd.grad((fast * w).sum(), q, retain_graph=True)
         (g_naive,) = torch.autograd.grad((naive * w).sum(), q)
