@@ -518,13 +518,20 @@ def test_penetration_depth_equals_its_lookup_of_every_point(ball):
     point. Same values and same gradients, bit for bit, on points inside, near and far away."""
     obj, geo = ball
     gen = torch.Generator().manual_seed(0)
-    p = ((torch.rand(2, 3000, 3, generator=gen) - 0.5) * 0.3).requires_grad_(True)  # 15 cm: most far away
+    far = (torch.rand(1, 3000, 3, generator=gen) - 0.5) * 0.3  # a 30 cm cube: most far away
+    surface, normal = geo.surface_samples(1500, seed=1)
+    near = surface + normal * (torch.rand(1500, 1, generator=gen) * 0.025 - 0.005)  # 5 mm in to 20 mm out
+    i = torch.randint(0, geo.sdf.values.shape[0], (1500, 3), generator=gen)
+    on_faces = geo.sdf.origin + i * geo.sdf.spacing  # grid nodes: on the faces of 8 cells at once
+    on_faces[::2, 0] += 0.5 * geo.sdf.spacing  # and on cell faces and edges
+    p = torch.cat([far, torch.stack([near, on_faces])[None].reshape(1, 3000, 3)]).requires_grad_(True)
     depth = geo.penetration_depth(p)
     sdf, parts = geo.signed_distance_and_physics_depth(p)
     naive = torch.maximum(torch.relu(-sdf), parts)
     assert torch.equal(depth, naive) and (depth > 0).any()
-    lo, hi = geo._penetrable_box
-    assert ((p < lo) | (p > hi)).any(-1).float().mean() > 0.5  # the test exercises the skipped points
+    cells = geo._penetrable_cells
+    index = ((p.detach() - geo.sdf.origin) / geo.sdf.spacing).floor().long().clamp(0, cells.shape[0] - 1)
+    assert (~cells[index[..., 0], index[..., 1], index[..., 2]]).float().mean() > 0.5  # skipped points exercised
     (g,) = torch.autograd.grad((depth ** 2).sum(), p)
     (g_naive,) = torch.autograd.grad((naive ** 2).sum(), p)
     assert torch.equal(g, g_naive) and g.abs().sum() > 0

@@ -55,9 +55,10 @@ DEPTH_GRID_CHUNK = 5_000
 #: Grid nodes this far outside the hull of the convex parts (metres) still get their depth
 #: computed: float slack on the hull test, far below a grid cell.
 HULL_TOLERANCE_M = 1e-6
-#: penetration_depth's box around the object's inside nodes is this many grid cells wider
-#: than they reach: a trilinear lookup reads nodes up to one cell away; the rest is float slack.
-PENETRABLE_BOX_CELLS = 1.01
+#: penetration_depth looks up the points in grid cells with an inside node among their 8
+#: corners, and in the cells this many cells around those: float slack on which cell a point
+#: on a cell face falls in (a lookup reads only its own cell's corners).
+PENETRABLE_CELL_DILATION = 1
 #: kd-tree queries of at least this many points use every core (see _workers).
 PARALLEL_QUERY_FROM = 10_000
 #: Generalised winding number above which a point is inside a mesh (1 inside a closed
@@ -296,32 +297,35 @@ class ObjectGeometry:
         """(..., 3) centred-frame points -> (...) how deep each lies inside the object (metres, 0
         outside): inside the mesh (-SDF) or inside the convex parts PyBullet collides with,
         whichever is deeper (the optimiser's E_pen). Differentiable in `points`. Only the points
-        in _penetrable_box are looked up: elsewhere every grid node a lookup would read is
+        in _penetrable_cells are looked up: elsewhere every grid node a lookup would read is
         outside both, so the depth is exactly 0 with a zero gradient, as the lookup would give.
-        Most of a hand's surface is there (over 90 % of it in the optimiser's batches)."""
+        Most of a hand's surface is there (about 80 % of it in the optimiser's batches; a box
+        around the object kept two thirds of the rest, 3 to 20 mm away)."""
         return self.penetration_depth_of_coordinates(points.movedim(-1, 0))
 
     def penetration_depth_of_coordinates(self, xyz: Tensor) -> Tensor:
         """penetration_depth of points given coordinate-major: xyz (3, ...) -> (...) metres."""
-        lo, hi = self._penetrable_box
-        x, y, z = xyz  # per axis: 3x faster than comparing (..., 3) with a broadcast (3,)
-        near = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]) & (z >= lo[2]) & (z <= hi[2])
+        cells = self._penetrable_cells
+        R = cells.shape[0]
+        flat = torch.zeros(xyz.shape[1:], dtype=torch.long)
+        for axis in range(3):  # per axis: 3x faster than arithmetic on (..., 3) with a broadcast (3,)
+            i = ((xyz[axis].detach() - self.sdf.origin[axis]) / self.sdf.spacing).floor_().long().clamp_(0, R - 1)
+            flat = flat * R + i
+        near = cells.view(-1)[flat]
         sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
         return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
 
     @cached_property
-    def _penetrable_box(self) -> tuple[Tensor, Tensor]:
-        """(3,), (3,) corners (metres, centred frame) of the box around every grid node inside the
-        mesh or the convex parts (SDF <= 0 or depth > 0), widened by one cell and a little: a
-        point outside it has none of those nodes among the 8 that trilinear lookup reads."""
+    def _penetrable_cells(self) -> Tensor:
+        """(R - 1, R - 1, R - 1) bool over the grid's cells [x, y, z]: the cell has a node inside
+        the mesh or the convex parts (SDF <= 0 or depth > 0) among its 8 corners, or lies within
+        PENETRABLE_CELL_DILATION cells of one that has. A point in any other cell (points off
+        the grid read its border cells) has none of those nodes among the 8 a lookup reads."""
         sdf, depth = self._sdf_and_depth.values
-        nodes = torch.nonzero((sdf <= 0) | (depth > 0)).to(torch.float32)
-        if len(nodes) == 0:  # nothing has volume: no point can be inside
-            return torch.full((3,), float("inf")), torch.full((3,), -float("inf"))
-        widen = PENETRABLE_BOX_CELLS * self.sdf.spacing
-        origin = self.sdf.origin
-        return (origin + nodes.amin(0) * self.sdf.spacing - widen,
-                origin + nodes.amax(0) * self.sdf.spacing + widen)
+        inside = ((sdf <= 0) | (depth > 0)).float()[None, None]  # (1, 1, R, R, R) nodes
+        corners = torch.nn.functional.max_pool3d(inside, kernel_size=2, stride=1)  # (.., R-1, R-1, R-1) cells
+        k = 2 * PENETRABLE_CELL_DILATION + 1
+        return torch.nn.functional.max_pool3d(corners, kernel_size=k, stride=1, padding=PENETRABLE_CELL_DILATION)[0, 0] > 0
 
     def signed_distance_and_gradient(self, points: Tensor) -> tuple[Tensor, Tensor]:
         p = points.detach().clone().requires_grad_(True)
