@@ -1,12 +1,15 @@
 """Energy optimisation of the joints and a small object-pose refinement (seed section D,
 Eq. 15-19), batched over grasps.
 
-Hand points live in the palm frame; the object enters through its SDF, queried after moving
-hand points into the object's centred frame. The refinement moves the object in the palm
-frame: T_palm_object' = [R(delta_r) R, t + delta_t], a rotation about the object's centre.
+The joints move the hand in its palm frame, and the refinement moves the object there:
+T_palm_object' = [R(delta_r) R, t + delta_t], a rotation about the object's centre. Every term
+but E_spen is read in the object's centred frame, where its SDF and the contact targets live:
+the link transforms are composed with the inverse of T_palm_object' before the hand's points are
+moved, so the points land there directly.
 
-Contact targets are one point per zone: the barycentre of the zone's predicted contacts
-projected onto the object (the same points the force-closure check uses). Measured on dev
+Contact targets are one point per zone, the same points the force-closure check uses: by
+default the predicted point that best balances the contact wrenches (synthesis/stable_targets.py),
+else the barycentre of the zone's predicted contacts projected onto the object. Measured on dev
 objects: pulling each zone to every one of its (tens of) predicted points left the zone
 between them, 2-3 cm from the object, and curled neighbouring phalanges onto it.
 """
