@@ -299,19 +299,18 @@ class ObjectGeometry:
         whichever is deeper (the optimiser's E_pen). Differentiable in `points`. Only the points
         in _penetrable_cells are looked up: elsewhere every grid node a lookup would read is
         outside both, so the depth is exactly 0 with a zero gradient, as the lookup would give.
-        Most of a hand's surface is there (about 80 % of it in the optimiser's batches; a box
-        around the object kept two thirds of the rest, 3 to 20 mm away)."""
+        Most of a hand's surface is there (82 % of it in the mug's optimiser batches; the box
+        around the object's inside nodes that this replaced looked up twice as many points)."""
         return self.penetration_depth_of_coordinates(points.movedim(-1, 0))
 
     def penetration_depth_of_coordinates(self, xyz: Tensor) -> Tensor:
         """penetration_depth of points given coordinate-major: xyz (3, ...) -> (...) metres."""
         cells = self._penetrable_cells
         R = cells.shape[0]
-        flat = torch.zeros(xyz.shape[1:], dtype=torch.long)
-        for axis in range(3):  # per axis: 3x faster than arithmetic on (..., 3) with a broadcast (3,)
-            i = ((xyz[axis].detach() - self.sdf.origin[axis]) / self.sdf.spacing).floor_().long().clamp_(0, R - 1)
-            flat = flat * R + i
-        near = cells.view(-1)[flat]
+        # Per axis, the cell index: 3x faster than arithmetic on (..., 3) with a broadcast (3,).
+        x, y, z = (((xyz[a].detach() - self.sdf.origin[a]) / self.sdf.spacing).floor_().long().clamp_(0, R - 1)
+                   for a in range(3))
+        near = cells[x, y, z]
         sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
         return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
 

@@ -168,7 +168,7 @@ class GraspEnergy:
             out["spen"], out["rep"], out["wrench"] = zero, zero, zero
         return out
 
-    def _own_zone_nearest(self, targets: ContactTargets, H: Tensor) -> Tensor:
+    def _own_zone_nearest(self, targets: ContactTargets, H: Tensor) -> tuple[Tensor, Tensor]:
         """(B, K) per target the index of its own zone's handprint point nearest it (H (B, N, 3),
         the same frame as the targets), and (B, K) whether its zone has handprint points (else
         the index is arbitrary: a padded target's zone 0 has none)."""

@@ -51,10 +51,10 @@ def stable_targets(contacts: dict[int, np.ndarray], nearest, radius_m: float, rn
     if not queried:
         return {}, {}
     # One nearest-surface query for every zone's points (each point's answer is its own).
-    p_all, n_all, d_all = (np.asarray(a) for a in nearest(np.concatenate(queries)))
+    split_at = np.cumsum([len(x) for x in queries])[:-1]
+    per_zone = (np.split(np.asarray(a), split_at) for a in nearest(np.concatenate(queries)))
     zones, cand_p, cand_n = [], [], []
-    for z, (lo, hi) in zip(queried, _spans([len(x) for x in queries])):
-        p, n, d = p_all[lo:hi], n_all[lo:hi], d_all[lo:hi]
+    for z, p, n, d in zip(queried, *per_zone):
         ok = d <= MAX_PROJECTION_M
         if not ok.any():
             continue
@@ -70,9 +70,3 @@ def stable_targets(contacts: dict[int, np.ndarray], nearest, radius_m: float, rn
     N = np.stack([cand_n[k][pick[:, k]] for k in range(len(zones))], axis=1)
     best = int(np.argmin(wrench_residual(P, N, radius_m)))
     return {z: P[best, k] for k, z in enumerate(zones)}, {z: N[best, k] for k, z in enumerate(zones)}
-
-
-def _spans(sizes: list[int]) -> list[tuple[int, int]]:
-    """[(start, end)] of consecutive blocks of these sizes."""
-    ends = np.cumsum(sizes).tolist()
-    return list(zip([0] + ends[:-1], ends))
