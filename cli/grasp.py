@@ -22,7 +22,7 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
             "rank_by_reach": "--reach-ranking", "rank_by_closing_balance": "--closing-balance-ranking",
-            "opposition_poses": "--opposition-poses"}
+            "opposition_poses": "--opposition-poses", "template_fallback": "--template-fallback"}
 
 
 def register(sub) -> None:

@@ -114,6 +114,9 @@ class GraspRecord(RecordModel):
     checks: Checks = Checks()
     predicted_zones: list[int] = []
     resamples: int | None = None
+    # Where the zone contacts came from: the network's draw, or the template zones projected onto
+    # the object (the no-network baseline, or SynthesisOptions.template_fallback). None: older files.
+    contacts_from: Literal["network", "template"] | None = None
     recognition: RecognitionRecord | None = None
     max_penetration_mm: Finite = Field(0.0, ge=0)  # deepest handprint point inside the mesh (SDF)
     physics_penetration_mm: Finite | None = None  # ... inside the convex parts PyBullet collides with

@@ -605,3 +605,33 @@ def test_sliced_e_spen_sees_the_self_overlaps_pybullet_sees(ball):
     assert overlapping > 40
     assert missed_sliced <= 0.02 * overlapping < 0.1 * overlapping <= missed_paper
     sim.close()
+
+
+def test_template_fallback_takes_the_templates_zones_only_where_no_draw_passes(monkeypatch):
+    """template_fallback: a pose whose network draws all fail the label check tries the template
+    zones projected onto the object once (recorded as contacts_from "template"); where draws
+    pass, the grasps are the ones made without it."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis import pipeline
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+
+    hand = load_hand("allegro")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    plain = pipeline.GraspSynthesizer(hand).run(obj, "M12", num=1, seed=0)
+    fallback = pipeline.GraspSynthesizer(hand, options=SynthesisOptions(template_fallback=True))
+    same = fallback.run(obj, "M12", num=1, seed=0)
+    assert same.stats.template_fallbacks == 0 and same.stats.label_passed > 0
+    assert [g.joints for g in same.grasps] == [g.joints for g in plain.grasps]
+    assert {g.contacts_from for g in same.grasps} == {"network"}
+
+    # Every draw refused: without the fallback nothing is found, with it the template's zones are.
+    monkeypatch.setattr(pipeline, "label_consistent", lambda zones, template: False)
+    with pytest.raises(pipeline.NoGraspFound):
+        pipeline.GraspSynthesizer(hand).run(obj, "M12", num=1, seed=0)
+    result = fallback.run(obj, "M12", num=1, seed=0)
+    s = result.stats
+    assert result.grasps and s.label_passed == 0 and s.template_fallbacks == s.poses
+    assert s.label_checks == s.poses * fallback.options.resample_budget
+    for g in result.grasps:
+        assert g.contacts_from == "template" and g.resamples == fallback.options.resample_budget
+        assert g.checks.force_closure and set(g.predicted_zones) == set(hand.topology("M12").zones)

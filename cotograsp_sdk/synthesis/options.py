@@ -50,6 +50,9 @@ class SynthesisOptions(BaseModel):
                                                       "from that configuration too (synthesis/pose_sampling.py)")
     refine_pose: bool = Field(True, description="let the optimiser move the object a little (2 cm, 0.2 rad)")
     use_network: bool = Field(True, description="False: the no-network baseline (template zones projected onto the object)")
+    template_fallback: bool = Field(False, description="a pose where none of the network's draws passes the label "
+                                                       "check tries the template zones projected onto the object "
+                                                       "(the no-network contacts) once")
     network: Literal["hand", "universal"] = Field(
         "hand", description="which contact network: the hand's own (else one it shares with an installed hand, else "
                             "the universal one), or the universal network trained across hands (network/universal.py)")
@@ -65,6 +68,7 @@ ABLATIONS: dict[str, dict] = {
     "no-label-check": {"label_check": False},
     "no-force-closure": {"force_closure": False},
     "no-network": {"use_network": False},
+    "template-fallback": {"template_fallback": True},
     "universal-network": {"network": "universal"},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},

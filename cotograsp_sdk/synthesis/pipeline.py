@@ -193,6 +193,7 @@ class GraspSynthesizer:
             if opt.use_network:  # encoded now, its draws decoded as the loop below reads them
                 pred = self.predictor.draws(pts, nrm, topo.id, opt.resample_budget, gen)
             stats.timings_s["network"] += time.perf_counter() - t
+            candidate, any_label_passed = None, False
             for s in range(draws):
                 t = time.perf_counter()
                 if opt.use_network:
@@ -209,20 +210,40 @@ class GraspSynthesizer:
                 stats.timings_s["label_check"] += time.perf_counter() - t
                 if not ok:
                     continue
+                any_label_passed = True
+                candidate = self._checked_candidate(contacts, zones, T_po, q_drawn, s, geo, obj, rng, stats,
+                                                    "network" if opt.use_network else "template")
+                if candidate is not None:
+                    break
+            if candidate is None and opt.use_network and opt.template_fallback and not any_label_passed:
+                # The network put no consistent zone set on this pose in `draws` tries (the
+                # topologies it predicts worst on objects, e.g. Shadow's M19/M20): the template's.
+                stats.template_fallbacks += 1
                 t = time.perf_counter()
-                targets, normals = self._zone_targets(contacts, T_po, geo, rng)
-                fc = None
-                if opt.force_closure:
-                    fc = self._force_closure(targets, normals, obj)
-                    stats.fc_checks += 1
-                    stats.fc_passed += fc
-                stats.timings_s["force_closure"] += time.perf_counter() - t
-                if (opt.force_closure and not fc) or not targets:
-                    continue
-                accepted.append({"T_palm_objectcentred": T_po, "q_drawn": q_drawn, "targets": targets, "resamples": s,
-                                 "label_check": bool(ok), "force_closure": fc, "predicted_zones": sorted(zones)})
-                break
+                contacts = self._template_contacts(template, T_po, geo)
+                stats.timings_s["label_check"] += time.perf_counter() - t
+                candidate = self._checked_candidate(contacts, set(contacts), T_po, q_drawn, draws, geo, obj, rng,
+                                                    stats, "template")
+            if candidate is not None:
+                accepted.append(candidate)
         return accepted, attempts_left
+
+    def _checked_candidate(self, contacts, zones, T_po, q_drawn, resamples, geo, obj, rng, stats, source):
+        """The candidate of one label-passed contact set (zone -> (P, 3) palm-frame points) at
+        pose T_po, or None when force closure refuses it or it has no targets."""
+        opt = self.options
+        t = time.perf_counter()
+        targets, normals = self._zone_targets(contacts, T_po, geo, rng)
+        fc = None
+        if opt.force_closure:
+            fc = self._force_closure(targets, normals, obj)
+            stats.fc_checks += 1
+            stats.fc_passed += fc
+        stats.timings_s["force_closure"] += time.perf_counter() - t
+        if (opt.force_closure and not fc) or not targets:
+            return None
+        return {"T_palm_objectcentred": T_po, "q_drawn": q_drawn, "targets": targets, "resamples": resamples,
+                "label_check": True, "force_closure": fc, "predicted_zones": sorted(zones), "contacts_from": source}
 
     def _zone_targets(self, contacts, T_po, geo: ObjectGeometry, rng: np.random.Generator):
         """Per zone one target on the object: with `stable_targets`, the predicted point that best
@@ -332,6 +353,7 @@ class GraspSynthesizer:
                           final_check=bool(final_ok)),
             predicted_zones=candidate["predicted_zones"],
             resamples=candidate["resamples"],
+            contacts_from=candidate["contacts_from"],
             recognition=RecognitionRecord(**rec.to_dict()),
             max_penetration_mm=round(pen * 1000, 3),
             physics_penetration_mm=round(phys_pen * 1000, 3),

@@ -16,6 +16,9 @@ class Stats:
     label_passed: int = 0
     fc_checks: int = 0
     fc_passed: int = 0
+    # Poses where no network draw passed the label check and the template's zones were tried
+    # (SynthesisOptions.template_fallback); their force-closure checks are in fc_checks.
+    template_fallbacks: int = 0
     final_checks: int = 0
     final_passed: int = 0
     # Why the final check refused an optimised grasp (the first failing test, in this order):
