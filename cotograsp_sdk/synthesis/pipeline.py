@@ -216,8 +216,9 @@ class GraspSynthesizer:
                 if candidate is not None:
                     break
             if candidate is None and opt.use_network and opt.template_fallback and not any_label_passed:
-                # The network put no consistent zone set on this pose in `draws` tries (the
-                # topologies it predicts worst on objects, e.g. Shadow's M19/M20): the template's.
+                # The network put no consistent zone set on this pose in `draws` tries: the
+                # template's. Off by default: on Shadow's weakest topologies these grasps held
+                # 11 of 33 times under strict, the network's 83 of 163 (results.md).
                 stats.template_fallbacks += 1
                 t = time.perf_counter()
                 contacts = self._template_contacts(template, T_po, geo)
