@@ -32,6 +32,8 @@ def register(sub) -> None:
     p.add_argument("--eval-every", type=int, default=200)
     p.add_argument("--max-minutes", type=float, help="stop (resumable) after this much wall time")
     p.add_argument("--beta", type=float, help="KL weight (preset default: code 0.01; paper 0.1)")
+    p.add_argument("--lr", type=float, help="peak learning rate of the cosine schedule (default: the preset's, or with "
+                                           "--from the weights' own: 3e-4 for the shipped cpu preset)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, help="torch CPU threads per process (default: cores / processes)")
     p.add_argument("--nproc", type=int, default=1,
@@ -61,6 +63,8 @@ def _check(args) -> None:
         raise CotoError(f"--max-minutes must be a positive number, got {args.max_minutes}")
     if args.beta is not None and not 0.0 <= args.beta < float("inf"):
         raise CotoError(f"--beta must be a finite number >= 0, got {args.beta}")
+    if args.lr is not None and not 0.0 < args.lr < 1.0:
+        raise CotoError(f"--lr must be a number in (0, 1), got {args.lr}")
     if not 0.0 <= args.realising_fraction <= 1.0:
         raise CotoError(f"--realising-fraction must be in [0, 1], got {args.realising_fraction}")
     if args.threads is not None and args.threads < 1:
@@ -108,6 +112,8 @@ def _run(args):
     ctx = from_environment(args.device)
     torch.set_num_threads(args.threads or max(1, (os.cpu_count() or 1) // ctx.world))
     overrides = {"beta_kl": args.beta} if args.beta is not None else {}
+    if args.lr is not None:
+        overrides["learning_rate"] = args.lr
     hands = [load_hand(str(h)) for h in _hands(args)]
     init_from = _init_from(args)
     if init_from is not None:  # fine-tuning keeps the architecture of the weights it starts from

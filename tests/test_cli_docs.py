@@ -103,6 +103,8 @@ def test_option_values_are_validated(capsys, tmp_path):
     assert code == 1 and "batch of 16 does not split evenly" in err
     code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--realising-fraction", "1.5")
     assert code == 1 and "--realising-fraction must be in [0, 1], got 1.5" in err
+    code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--lr", "0")
+    assert code == 1 and "--lr must be a number in (0, 1), got 0.0" in err
     code, _, err = run_cli(capsys, "train", "--hand", "allegro", "--device", "tpu")
     assert code == 1 and "--device must be cpu, cuda or cuda:N" in err
     code, _, err = run_cli(capsys, "bench", "--out", str(tmp_path / "b"), "--limit", "0")
