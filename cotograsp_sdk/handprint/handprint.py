@@ -9,11 +9,12 @@ points with FK, so point i is the same material point for every Q.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import torch
 from torch import Tensor
 
-from cotograsp_sdk.zones import PALM_ZONE_IDS
+from cotograsp_sdk.zones import NUM_CLASSES, PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import LinkSurface, link_meshes, sample_link_surfaces, transform_points
@@ -92,6 +93,20 @@ class Handprint:
                 blocks[n + rows, self.link_index, :3] = self.normals
             self._block_cache[key] = blocks.view(len(blocks), 4 * links)
         return self._block_cache[key]
+
+    @cached_property
+    def zone_points(self) -> tuple[Tensor, Tensor]:
+        """Each zone's point indices, padded: index (NUM_CLASSES, P) long into the N points, in
+        ascending order, and valid (NUM_CLASSES, P) bool (False in the padding and for zones
+        without points), P the most points of one zone. A search among one zone's points reads
+        P of them, not all N."""
+        counts = torch.bincount(self.zone, minlength=NUM_CLASSES)
+        index = torch.zeros(NUM_CLASSES, max(1, int(counts.max())), dtype=torch.long)
+        valid = torch.zeros_like(index, dtype=torch.bool)
+        for z in range(NUM_CLASSES):
+            mine = torch.nonzero(self.zone == z)[:, 0]
+            index[z, :len(mine)], valid[z, :len(mine)] = mine, True
+        return index, valid
 
     def subset(self, every: int) -> "Handprint":
         """Every `every`-th point (a coarser handprint for inner loops; each zone keeps points)."""

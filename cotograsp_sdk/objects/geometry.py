@@ -310,7 +310,8 @@ class ObjectGeometry:
         # Per axis, the cell index: 3x faster than arithmetic on (..., 3) with a broadcast (3,).
         x, y, z = (((xyz[a].detach() - self.sdf.origin[a]) / self.sdf.spacing).floor_().long().clamp_(0, R - 1)
                    for a in range(3))
-        near = cells[x, y, z]
+        # One flat lookup: indexing with three index tensors cost 8x as long (57k points).
+        near = cells.view(-1).take((x * R + y).mul_(R).add_(z))
         sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
         return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
 

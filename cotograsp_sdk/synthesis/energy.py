@@ -23,6 +23,7 @@ from torch import Tensor
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.ops.rotation import axis_angle_matrix
 from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
 from cotograsp_sdk.zones import NUM_CLASSES, PART_ZONE_IDS, ZONES
 
@@ -76,11 +77,7 @@ class ContactTargets:
 def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Tensor:
     """T_palm_object (B, 4, 4) moved by delta_t (B, 3) metres and rotated by the axis-angle
     delta_r (B, 3) radians about the object's centre, both in the palm frame."""
-    w = delta_r
-    K = torch.zeros(len(w), 3, 3, dtype=w.dtype)
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
-    K = K - K.transpose(1, 2)
-    R = torch.linalg.matrix_exp(K)
+    R = axis_angle_matrix(delta_r)  # (B, 3, 3)
     T = torch.zeros_like(T_palm_object)
     T[:, :3, :3] = R @ T_palm_object[:, :3, :3]
     T[:, :3, 3] = T_palm_object[:, :3, 3] + delta_t
@@ -172,10 +169,12 @@ class GraspEnergy:
         """(B, K) per target the index of its own zone's handprint point nearest it (H (B, N, 3),
         the same frame as the targets), and (B, K) whether its zone has handprint points (else
         the index is arbitrary: a padded target's zone 0 has none)."""
-        d = torch.cdist(targets.points, H)  # (B, K, N) metres
-        other_zone = targets.zone[..., None] != self.handprint.zone[None, None]
-        closest, index = d.masked_fill_(other_zone, float("inf")).min(-1)
-        return index, torch.isfinite(closest)
+        index, valid = (t[targets.zone] for t in self.handprint.zone_points)  # (B, K, P) each
+        B, K, P = index.shape
+        own = torch.gather(H, 1, index.view(B, K * P, 1).expand(-1, -1, 3)).view(B, K, P, 3)
+        d2 = ((own - targets.points[:, :, None]) ** 2).sum(-1).masked_fill_(~valid, float("inf"))  # (B, K, P) m^2
+        closest, j = d2.min(-1)
+        return torch.gather(index, 2, j[..., None])[..., 0], torch.isfinite(closest)
 
     def _wrench(self, Xo: Tensor, zone: Tensor, mask: Tensor) -> Tensor:
         """E_wrench (unitless: synthesis/stable_targets.py's residual, weighted by part_weights) of the
