@@ -22,7 +22,7 @@ import trimesh
 
 from cotograsp_sdk.embodiment.loading import Embodiment, load_embodiment
 from cotograsp_sdk.handprint.fingerprint import fingerprint
-from cotograsp_sdk.handprint.handprint import BACKGROUND, DEFAULT_NUM_POINTS, Handprint, build_handprint
+from cotograsp_sdk.handprint.handprint import BACKGROUND, DEFAULT_NUM_POINTS, Handprint, load_or_build_handprint
 from cotograsp_sdk.handprint.workspace import Workspace, WorkspaceParams, load_or_build_workspace
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import SelfCollision, even_surface_samples, link_meshes
@@ -54,7 +54,7 @@ class Hand:
 
     @cached_property
     def handprint(self) -> Handprint:
-        return build_handprint(self.model, self.num_handprint_points)
+        return load_or_build_handprint(self.model, self.num_handprint_points)
 
     @cached_property
     def fingerprint(self) -> dict:

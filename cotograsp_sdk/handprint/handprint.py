@@ -8,19 +8,29 @@ points with FK, so point i is the same material point for every Q.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
+import numpy as np
 import torch
 from torch import Tensor
 
 from cotograsp_sdk.zones import NUM_CLASSES, PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
+from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.kinematics.collision_geometry import mesh_files
+from cotograsp_sdk.paths import cache_dir
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import LinkSurface, link_meshes, sample_link_surfaces, transform_points
 from cotograsp_sdk.ops.sampling import farthest_point_sampling
 
 DEFAULT_NUM_POINTS = 2048
+#: Part of the handprint cache's key: raise it whenever build_handprint's output changes for the
+#: same hand (the cache is keyed by the hand's files, not by this code).
+HANDPRINT_CACHE_VERSION = 1
 #: Zone id of points that are not in contact / not on the hand (network class 0).
 BACKGROUND = 0
 
@@ -188,3 +198,32 @@ def build_handprint(hand: HandModel, num_points: int = DEFAULT_NUM_POINTS, seed:
         points=surface.points[chosen], normals=surface.normals[chosen],
         link_index=surface.link_index[chosen], zone=zone[chosen],
     )
+
+
+def handprint_cache_path(hand: HandModel, num_points: int, seed: int = 0) -> Path:
+    """Where the handprint of `hand` is cached: keyed by the spec and URDF (spec_hash), the bytes
+    of every mesh the URDF names, the point count, the seed and HANDPRINT_CACHE_VERSION."""
+    h = hashlib.sha256(json.dumps({"spec": hand.embodiment.spec_hash, "n_h": num_points, "seed": seed,
+                                   "version": HANDPRINT_CACHE_VERSION}, sort_keys=True).encode())
+    for f in mesh_files(hand.embodiment.urdf_path, hand.urdf):
+        h.update(f.read_bytes())
+    return cache_dir() / "handprints" / f"{hand.spec.name}-{h.hexdigest()[:16]}.npz"
+
+
+def load_or_build_handprint(hand: HandModel, num_points: int = DEFAULT_NUM_POINTS, seed: int = 0) -> Handprint:
+    """The cached handprint when present (the same tensors, bit for bit), else build_handprint's,
+    cached atomically. Building it samples every link's surface densely: 1.5-3 s, paid by every
+    process that synthesises grasps before this cache."""
+    path = handprint_cache_path(hand, num_points, seed)
+    if path.is_file():
+        with np.load(path) as d:
+            return Handprint(*(torch.from_numpy(d[k]) for k in ("points", "normals", "link_index", "zone")))
+    hp = build_handprint(hand, num_points, seed)
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            np.savez(f, points=hp.points.numpy(), normals=hp.normals.numpy(), link_index=hp.link_index.numpy(),
+                     zone=hp.zone.numpy())
+
+    atomic_write(path, write)
+    return hp

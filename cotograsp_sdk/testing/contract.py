@@ -12,6 +12,7 @@ import torch
 from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.kinematics.surface import transform_points
+from cotograsp_sdk.handprint.handprint import build_handprint, handprint_cache_path, load_or_build_handprint
 from cotograsp_sdk.handprint.workspace import WorkspaceParams, build_workspace
 from cotograsp_sdk.onboarding import validate
 from cotograsp_sdk.plugins.registry import get_embodiment
@@ -23,6 +24,7 @@ __all__ = [
     "test_contract_fk_is_differentiable",
     "test_contract_handprint_size_zones_and_normals",
     "test_contract_handprint_points_are_fixed_material_points",
+    "test_contract_cached_handprint_is_the_built_one",
     "test_contract_link_blocks_move_as_each_point_by_its_link",
     "test_contract_sliced_self_penetration_equals_every_pair_and_slice",
     "test_contract_convention_palm_direction",
@@ -65,6 +67,23 @@ def test_contract_handprint_size_zones_and_normals(hand):
     assert hp.num_points == 2048
     assert hp.zone_ids() == hand.spec.zone_ids()
     torch.testing.assert_close(hp.normals.norm(dim=1), torch.ones(hp.num_points), atol=1e-4, rtol=0)
+
+
+def test_contract_cached_handprint_is_the_built_one(hand, tmp_path, monkeypatch):
+    """The handprint read from the cache is build_handprint's, bit for bit (the network's inputs
+    are indexed by its point order), and another point count is another cache entry."""
+    monkeypatch.setenv("COTO_HOME", str(tmp_path))
+    built = build_handprint(hand.model, 256)
+    first = load_or_build_handprint(hand.model, 256)  # a miss: built and written
+    assert handprint_cache_path(hand.model, 256).is_file()
+    assert handprint_cache_path(hand.model, 128) != handprint_cache_path(hand.model, 256)
+    import cotograsp_sdk.handprint.handprint as module
+
+    monkeypatch.setattr(module, "build_handprint", lambda *a, **k: pytest.fail("a cache hit built the handprint"))
+    again = load_or_build_handprint(hand.model, 256)  # a hit
+    for hp in (first, again):
+        for name in ("points", "normals", "link_index", "zone"):
+            assert torch.equal(getattr(hp, name), getattr(built, name)), name
 
 
 def test_contract_handprint_points_are_fixed_material_points(hand):
