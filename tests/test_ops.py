@@ -81,21 +81,3 @@ def test_first_argmax_over_neighbours_equals_max_indices():
     for K in (1, 5, 8, 130):
         xj = torch.randint(0, 4, (2, 20, K, 7), generator=g).float()
         assert torch.equal(first_argmax_over_neighbours(xj), xj.max(dim=2).indices)
-
-
-def test_axis_angle_matrix_matches_matrix_exponential_in_values_and_gradient():
-    from cotograsp_sdk.ops.rotation import SERIES_BELOW_RAD2, axis_angle_matrix, axis_angle_matrix_naive
-
-    g = torch.Generator().manual_seed(0)
-    # large angles, angles around the series switch, and exactly zero (the refinement's start)
-    w = torch.cat([torch.randn(6, 3, generator=g, dtype=torch.float64) * 2,
-                   torch.randn(4, 3, generator=g, dtype=torch.float64) * SERIES_BELOW_RAD2 ** 0.5 / 2,
-                   torch.randn(4, 3, generator=g, dtype=torch.float64) * SERIES_BELOW_RAD2 ** 0.5 * 1.5,
-                   torch.zeros(1, 3, dtype=torch.float64)])
-    fast, g_fast = _values_and_grad(axis_angle_matrix, w)
-    naive, g_naive = _values_and_grad(axis_angle_matrix_naive, w)
-    torch.testing.assert_close(fast, naive, rtol=1e-10, atol=1e-12)
-    torch.testing.assert_close(g_fast, g_naive, rtol=1e-8, atol=1e-10)
-    assert torch.isfinite(g_fast).all()
-    R = axis_angle_matrix(w)
-    torch.testing.assert_close(R @ R.transpose(1, 2), torch.eye(3, dtype=w.dtype).expand(len(w), 3, 3))

@@ -23,7 +23,6 @@ from torch import Tensor
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
-from cotograsp_sdk.ops.rotation import axis_angle_matrix
 from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
 from cotograsp_sdk.zones import NUM_CLASSES, PART_ZONE_IDS, ZONES
 
@@ -77,7 +76,11 @@ class ContactTargets:
 def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Tensor:
     """T_palm_object (B, 4, 4) moved by delta_t (B, 3) metres and rotated by the axis-angle
     delta_r (B, 3) radians about the object's centre, both in the palm frame."""
-    R = axis_angle_matrix(delta_r)  # (B, 3, 3)
+    w = delta_r
+    K = torch.zeros(len(w), 3, 3, dtype=w.dtype)
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
+    K = K - K.transpose(1, 2)
+    R = torch.linalg.matrix_exp(K)
     T = torch.zeros_like(T_palm_object)
     T[:, :3, :3] = R @ T_palm_object[:, :3, :3]
     T[:, :3, 3] = T_palm_object[:, :3, 3] + delta_t
