@@ -212,8 +212,9 @@ def handprint_cache_path(hand: HandModel, num_points: int, seed: int = 0) -> Pat
 
 def load_or_build_handprint(hand: HandModel, num_points: int = DEFAULT_NUM_POINTS, seed: int = 0) -> Handprint:
     """The cached handprint when present (the same tensors, bit for bit), else build_handprint's,
-    cached atomically. Building it samples every link's surface densely: 1.5-3 s, paid by every
-    process that synthesises grasps before this cache."""
+    cached atomically. Building it samples every link's surface densely: 0.4 s for the Allegro
+    hand on this project's idle 2-core machine, 3.2 s beside a 2-worker bench, paid by every
+    process that loaded a hand before this cache."""
     path = handprint_cache_path(hand, num_points, seed)
     if path.is_file():
         with np.load(path) as d:
