@@ -124,7 +124,8 @@ def test_fuzz_embodiment_yaml(capsys, tmp_path, home):
         code, out, err = run_cli(capsys, "embodiment", "validate", str(spec))
         assert code in (0, 1), (case, code, err)
         assert "Traceback" not in err and (code == 0 or err.startswith("error: ")), (case, err)
-        assert tree(tmp_path) == before, case  # validate writes nothing (caches live under home)
+        written = tree(tmp_path) - before  # validate writes nothing but caches (the handprint), under home
+        assert all(p == "home" or p.startswith("home/cache") for p in written), (case, written)
         if code == 1:
             raise CotoError(err)
 
