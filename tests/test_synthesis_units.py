@@ -635,3 +635,30 @@ def test_template_fallback_takes_the_templates_zones_only_where_no_draw_passes(m
     for g in result.grasps:
         assert g.contacts_from == "template" and g.resamples == fallback.options.resample_budget
         assert g.checks.force_closure and set(g.predicted_zones) == set(hand.topology("M12").zones)
+
+
+def test_the_optimisers_adam_moves_its_parameters_as_torch_adam_does_bit_for_bit():
+    """synthesis/adam.py writes torch.optim.Adam's update out (its import costs 1.2 s per
+    process); torch's own Adam is the oracle: the iterates must be equal, not close, since
+    the grasps depend on the last bit."""
+    from cotograsp_sdk.synthesis.adam import Adam
+
+    gen = torch.Generator().manual_seed(3)
+    start = [torch.randn(12, 16, generator=gen), torch.randn(12, 3, generator=gen)]
+    lrs = [0.05, 0.002]
+
+    def loss(ps):  # non-quadratic, so every step's gradient differs
+        return sum((torch.sin(3 * p) * p ** 2).sum() for p in ps)
+
+    ours = [p.clone().requires_grad_(True) for p in start]
+    theirs = [p.clone().requires_grad_(True) for p in start]
+    mine = Adam(ours, lrs)
+    ref = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(theirs, lrs)])
+    for _ in range(40):
+        mine.step(torch.autograd.grad(loss(ours), ours))
+        ref.zero_grad()
+        loss(theirs).backward()
+        ref.step()
+        for a, b in zip(ours, theirs):
+            assert torch.equal(a, b)
+    assert not torch.equal(ours[0], start[0])

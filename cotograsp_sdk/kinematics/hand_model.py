@@ -205,8 +205,9 @@ class HandModel:
         th[:, self._spec_to_pk] = q.to(self.dtype)
         for follower, leader, multiplier, offset in self._mimic_order:
             th[:, follower] = multiplier * th[:, leader] + offset
-        mats = self.chain.forward_kinematics(th, frame_indices=self._fk_frames)
-        T = torch.stack([mats[name].get_matrix() for name in self.link_names], dim=1)
+        # The chain's (frames, B, 4, 4) tensor, our links picked by one index: its per-frame
+        # Transform3d dict cost ~110 tensor ops per call (a tenth of an optimiser step's).
+        T = self.chain.forward_kinematics_tensor(th)[self._fk_frames].transpose(0, 1)  # (B, L, 4, 4) root frame
         T_palm_root = torch.linalg.inv(T[:, self._palm_index])
         return T_palm_root[:, None] @ T
 

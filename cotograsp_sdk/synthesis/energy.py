@@ -23,6 +23,7 @@ from torch import Tensor
 
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
+from cotograsp_sdk.synthesis.adam import Adam
 from cotograsp_sdk.tolerances import REPULSION_MARGIN_M
 from cotograsp_sdk.zones import NUM_CLASSES, PART_ZONE_IDS, ZONES
 
@@ -203,18 +204,16 @@ class GraspEnergy:
         q = q0.clone().requires_grad_(True)
         delta_t = torch.zeros(len(q0), 3, requires_grad=refine_pose)
         delta_r = torch.zeros(len(q0), 3, requires_grad=refine_pose)
-        groups = [{"params": [q], "lr": OPT_LEARNING_RATE}]
+        params, lrs = [q], [OPT_LEARNING_RATE]
         if refine_pose:
-            groups += [{"params": [delta_t], "lr": POSE_LEARNING_RATE_M}, {"params": [delta_r], "lr": POSE_LEARNING_RATE_RAD}]
-        opt = torch.optim.Adam(groups)
+            params, lrs = [q, delta_t, delta_r], [OPT_LEARNING_RATE, POSE_LEARNING_RATE_M, POSE_LEARNING_RATE_RAD]
+        opt = Adam(params, lrs)
         history = []  # total energy since the late terms switched on (the sum jumps there)
         it = 0
         for it in range(iterations):
             late = it >= iterations * LATE_TERMS_AFTER
             e = self.total(self.terms(q, refined_pose(T_palm_object, delta_t, delta_r), targets, active_zones, late))
-            opt.zero_grad()
-            e.sum().backward()
-            opt.step()
+            opt.step(torch.autograd.grad(e.sum(), params))
             if refine_pose:
                 with torch.no_grad():
                     delta_t.copy_(_clamp_norm(delta_t, POSE_REFINE_MAX_M))

@@ -26,6 +26,7 @@ from cotograsp_sdk.network.universal import UNIVERSAL
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
+from cotograsp_sdk.synthesis.adam import Adam
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import (contacts_in_force_closure, distinct_contacts,
                                                    project_zone_barycentres)
@@ -387,13 +388,11 @@ class GraspSynthesizer:
             T_po = torch.linalg.inv(T_op)
             goal = goal_o @ T_po[:, :3, :3].transpose(1, 2) + T_po[:, None, :3, 3]
         qs = q.clone().requires_grad_(True)
-        opt = torch.optim.Adam([qs], lr=SQUEEZE_LEARNING_RATE_RAD)
+        opt = Adam([qs], [SQUEEZE_LEARNING_RATE_RAD])
         for _ in range(SQUEEZE_STEPS):
             Hs = hp.at(hand.model, qs)[..., :3]
             loss = (((Hs - goal) ** 2).sum(-1) * near).sum()
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
+            opt.step(torch.autograd.grad(loss, [qs]))
         return hand.model.clamp(qs.detach())
 
     def _recognise(self, q, T_po, geo, radius_m: float):

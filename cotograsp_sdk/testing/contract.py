@@ -6,6 +6,7 @@ which the SDK's conftest parametrises over `--embodiment=...`.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch
 
@@ -22,6 +23,7 @@ __all__ = [
     "test_contract_spec_is_valid",
     "test_contract_fk_shapes_and_palm_frame",
     "test_contract_fk_is_differentiable",
+    "test_contract_fk_equals_pybullets_link_frames",
     "test_contract_handprint_size_zones_and_normals",
     "test_contract_handprint_points_are_fixed_material_points",
     "test_contract_cached_handprint_is_the_built_one",
@@ -60,6 +62,33 @@ def test_contract_fk_is_differentiable(hand):
     q = hand.model.pose("canonical")[None].clone().requires_grad_(True)
     hand.handprint.at(hand.model, q)[..., :3].sum().backward()
     assert q.grad is not None and torch.isfinite(q.grad).all() and q.grad.abs().sum() > 0
+
+
+def test_contract_fk_equals_pybullets_link_frames(hand):
+    """The SDK's FK (pytorch_kinematics' frame tensor) against an independent reader of the same
+    URDF: PyBullet's link frames at the same joints, mimic followers derived, base at the palm."""
+    import pybullet as p
+
+    from cotograsp_sdk.physics.protocol import PROTOCOLS
+    from cotograsp_sdk.physics.simulate import HandSimulator
+
+    q = hand.model.random_q(3, torch.Generator().manual_seed(1))
+    T = hand.model.link_transforms(q).numpy()  # (3, L, 4, 4) link -> palm
+    sim = HandSimulator(hand)
+    try:
+        sim._setup(PROTOCOLS["strict"])
+        for b in range(len(q)):
+            sim._reset_joints(q[b].numpy())
+            for name, i in sim.link_index.items():
+                if i < 0:
+                    continue  # the base: placed by the simulator from this FK itself
+                pos, orn = p.getLinkState(sim.body, i, computeForwardKinematics=True, physicsClientId=sim.client)[4:6]
+                R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+                k = hand.model.link_names.index(name)
+                np.testing.assert_allclose(T[b, k, :3, 3], pos, atol=1e-5, err_msg=f"{name} position, row {b}")
+                np.testing.assert_allclose(T[b, k, :3, :3], R, atol=1e-5, err_msg=f"{name} rotation, row {b}")
+    finally:
+        sim.close()
 
 
 def test_contract_handprint_size_zones_and_normals(hand):
