@@ -74,19 +74,20 @@ class ContactTargets:
         return ContactTargets(self.points[rows], self.zone[rows], self.mask[rows])
 
 
+#: (1, 1, 4) the last row of a homogeneous transform.
+_HOMOGENEOUS_ROW = torch.tensor([[[0.0, 0.0, 0.0, 1.0]]])
+
+
 def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Tensor:
     """T_palm_object (B, 4, 4) moved by delta_t (B, 3) metres and rotated by the axis-angle
     delta_r (B, 3) radians about the object's centre, both in the palm frame."""
-    w = delta_r
-    K = torch.zeros(len(w), 3, 3, dtype=w.dtype)
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
-    K = K - K.transpose(1, 2)
+    # Built by stacking, not by writing into zeros: the same entries, a third of the ops.
+    x, y, z = delta_r.unbind(-1)
+    o = torch.zeros_like(x)
+    K = torch.stack([o, -z, y, z, o, -x, -y, x, o], -1).view(-1, 3, 3)  # (B, 3, 3) skew(delta_r)
     R = torch.linalg.matrix_exp(K)
-    T = torch.zeros_like(T_palm_object)
-    T[:, :3, :3] = R @ T_palm_object[:, :3, :3]
-    T[:, :3, 3] = T_palm_object[:, :3, 3] + delta_t
-    T[:, 3, 3] = 1
-    return T
+    top = torch.cat([R @ T_palm_object[:, :3, :3], (T_palm_object[:, :3, 3] + delta_t)[..., None]], -1)  # (B, 3, 4)
+    return torch.cat([top, _HOMOGENEOUS_ROW.expand(len(top), 1, 4)], 1)
 
 
 class GraspEnergy:
@@ -241,11 +242,8 @@ def part_weights(zone: Tensor, mask: Tensor) -> Tensor:
 def _rigid_inverse(T: Tensor) -> Tensor:
     """(B, 4, 4) rigid transforms -> their inverses [R^T, -R^T t] (differentiable)."""
     R_inv = T[:, :3, :3].transpose(1, 2)
-    out = torch.zeros_like(T)
-    out[:, :3, :3] = R_inv
-    out[:, :3, 3] = -(R_inv @ T[:, :3, 3:])[..., 0]
-    out[:, 3, 3] = 1
-    return out
+    top = torch.cat([R_inv, -(R_inv @ T[:, :3, 3:])], -1)  # (B, 3, 4)
+    return torch.cat([top, _HOMOGENEOUS_ROW.expand(len(T), 1, 4)], 1)
 
 
 def _clamp_norm(x: Tensor, limit: float) -> Tensor:
