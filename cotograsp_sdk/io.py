@@ -67,6 +67,24 @@ def _remove(tmp: str) -> None:
         pass
 
 
+def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict]) -> dict:
+    """The arrays of the .npz cache file `path` when it exists, else build()'s (a dict of name ->
+    numpy array), then stored there atomically. path None: build() only, nothing stored."""
+    import numpy as np  # here: `coto --help` imports this module and should not load numpy
+
+    if path is not None and Path(path).is_file():
+        with np.load(path) as d:
+            return {k: d[k] for k in d.files}
+    arrays = build()
+    if path is not None:
+        def write(tmp: str) -> None:
+            with open(tmp, "wb") as f:
+                np.savez(f, **arrays)
+
+        atomic_write(path, write)
+    return arrays
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     def write(tmp: str) -> None:
         with open(tmp, "w") as f:

@@ -20,7 +20,7 @@ from torch import Tensor
 
 from cotograsp_sdk.zones import NUM_CLASSES, PALM_ZONE_IDS
 from cotograsp_sdk.errors import SpecError
-from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.io import cached_arrays
 from cotograsp_sdk.kinematics.collision_geometry import mesh_files
 from cotograsp_sdk.paths import cache_dir
 from cotograsp_sdk.kinematics.hand_model import HandModel
@@ -215,16 +215,11 @@ def load_or_build_handprint(hand: HandModel, num_points: int = DEFAULT_NUM_POINT
     cached atomically. Building it samples every link's surface densely: 0.4 s for the Allegro
     hand on this project's idle 2-core machine, 3.2 s beside a 2-worker bench, paid by every
     process that loaded a hand before this cache."""
-    path = handprint_cache_path(hand, num_points, seed)
-    if path.is_file():
-        with np.load(path) as d:
-            return Handprint(*(torch.from_numpy(d[k]) for k in ("points", "normals", "link_index", "zone")))
-    hp = build_handprint(hand, num_points, seed)
+    fields = ("points", "normals", "link_index", "zone")
 
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as f:
-            np.savez(f, points=hp.points.numpy(), normals=hp.normals.numpy(), link_index=hp.link_index.numpy(),
-                     zone=hp.zone.numpy())
+    def build() -> dict[str, np.ndarray]:
+        hp = build_handprint(hand, num_points, seed)
+        return {k: getattr(hp, k).numpy() for k in fields}
 
-    atomic_write(path, write)
-    return hp
+    d = cached_arrays(handprint_cache_path(hand, num_points, seed), build)
+    return Handprint(*(torch.from_numpy(d[k]) for k in fields))

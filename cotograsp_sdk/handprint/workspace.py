@@ -22,7 +22,7 @@ from torch import Tensor
 
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.handprint.handprint import Handprint
-from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.io import cached_arrays
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import SelfCollision
 from cotograsp_sdk.ops.hilbert import hilbert_order
@@ -105,18 +105,12 @@ def load_or_build_workspace(hand: HandModel, handprint: Handprint, collision: Se
                             progress: Callable[[int, int], None] | None = None) -> Workspace:
     """The cached workspace when present, otherwise build it (telling `progress`, see
     build_workspace) and cache it atomically."""
+    def build() -> dict[str, np.ndarray]:
+        ws = build_workspace(hand, handprint, collision, params, progress)
+        return {"points": ws.points.numpy(), "build_seconds": np.asarray(ws.build_seconds),
+                "collision_free_fraction": np.asarray(ws.collision_free_fraction)}
+
     path = workspace_cache_path(hand, handprint, params)
-    if path.is_file():
-        data = np.load(path)
-        return Workspace(points=torch.from_numpy(data["points"]), params=params, cache_path=path,
-                         build_seconds=float(data["build_seconds"]), collision_free_fraction=float(data["collision_free_fraction"]))
-    ws = build_workspace(hand, handprint, collision, params, progress)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as f:
-            np.savez(f, points=ws.points.numpy(), build_seconds=ws.build_seconds,
-                     collision_free_fraction=ws.collision_free_fraction)
-
-    atomic_write(path, write)
-    ws.cache_path = path
-    return ws
+    d = cached_arrays(path, build)
+    return Workspace(points=torch.from_numpy(d["points"]), params=params, cache_path=path,
+                     build_seconds=float(d["build_seconds"]), collision_free_fraction=float(d["collision_free_fraction"]))

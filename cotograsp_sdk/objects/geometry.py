@@ -26,7 +26,7 @@ import trimesh
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 from torch import Tensor
 
-from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.io import atomic_write, cached_arrays
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.paths import cache_dir
 
@@ -183,17 +183,7 @@ class ObjectGeometry:
     def _cached_arrays(self, name: str, build) -> dict[str, np.ndarray]:
         """Arrays stored as `name`.npz in this object's cache folder; build() -> dict makes them
         on a miss (and when uncached)."""
-        path = self.cache_path / f"{name}.npz" if self.cache_path else None
-        if path is not None and path.is_file():
-            with np.load(path) as d:
-                return {k: d[k] for k in d.files}
-        arrays = build()
-        if path is not None:
-            def write(tmp: str) -> None:
-                with open(tmp, "wb") as f:
-                    np.savez(f, **arrays)
-            atomic_write(path, write)
-        return arrays
+        return cached_arrays(self.cache_path / f"{name}.npz" if self.cache_path else None, build)
 
     def _load_or_build_sdf(self) -> SDFGrid:
         def build() -> dict[str, np.ndarray]:

@@ -14,7 +14,7 @@ from cotograsp_sdk.zones import PALM_ZONE_IDS
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.kinematics.surface import transform_points
 from cotograsp_sdk.handprint.handprint import build_handprint, handprint_cache_path, load_or_build_handprint
-from cotograsp_sdk.handprint.workspace import WorkspaceParams, build_workspace
+from cotograsp_sdk.handprint.workspace import WorkspaceParams, load_or_build_workspace, workspace_cache_path
 from cotograsp_sdk.onboarding import validate
 from cotograsp_sdk.plugins.registry import get_embodiment
 
@@ -200,8 +200,17 @@ def test_contract_self_collision_skips_only_pairs_that_are_apart(hand):
     assert naive.any() and torch.equal(col.colliding_pairs(q), naive)
 
 
-def test_contract_small_workspace(hand):
-    ws = build_workspace(hand.model, hand.handprint, hand.collision, WorkspaceParams(num_points=512, num_configs=300))
+def test_contract_small_workspace(hand, tmp_path, monkeypatch):
+    """A small workspace, Hilbert-ordered; cached, it reads back as built, bit for bit."""
+    monkeypatch.setenv("COTO_HOME", str(tmp_path))
+    params = WorkspaceParams(num_points=512, num_configs=300)
+    ws = load_or_build_workspace(hand.model, hand.handprint, hand.collision, params)  # a miss: built and written
+    import cotograsp_sdk.handprint.workspace as module
+
+    monkeypatch.setattr(module, "build_workspace", lambda *a, **k: pytest.fail("a cache hit built the workspace"))
+    again = load_or_build_workspace(hand.model, hand.handprint, hand.collision, params)
+    assert torch.equal(again.points, ws.points) and again.build_seconds == ws.build_seconds
+    assert again.cache_path == ws.cache_path == workspace_cache_path(hand.model, hand.handprint, params)
     p = ws.points
     assert p.shape == (512, 3) and torch.isfinite(p).all()
     # Hilbert order: neighbours in index are much closer than random pairs.
