@@ -18,7 +18,7 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
             "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking",
             "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration",
-            "sliced_self_penetration": "--centroid-self-penetration", "early_start_choice": "--late-start-choice"}
+            "sliced_self_penetration": "--centroid-self-penetration"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
             "rank_by_reach": "--reach-ranking", "rank_by_closing_balance": "--closing-balance-ranking",

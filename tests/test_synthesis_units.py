@@ -238,7 +238,7 @@ def test_energy_optimisation_pulls_fingertips_to_targets(ball):
     active[0, [10, 11, 22]] = True
     q0 = hand.model.pose("open")[None]
     before = energy.terms(q0, T_po, targets, active, late=True)["dist"]
-    q, T_after, terms, iters, _ = energy.optimise(q0, T_po, targets, active, iterations=150, refine_pose=False)
+    q, T_after, terms, iters = energy.optimise(q0, T_po, targets, active, iterations=150, refine_pose=False)
     assert terms["dist"][0] < 0.2 * before[0]
     assert torch.equal(T_after, T_po)  # no refinement asked for
     assert (q >= hand.model.lower - 1e-6).all() and (q <= hand.model.upper + 1e-6).all()
@@ -662,35 +662,3 @@ def test_the_optimisers_adam_moves_its_parameters_as_torch_adam_does_bit_for_bit
         for a, b in zip(ours, theirs):
             assert torch.equal(a, b)
     assert not torch.equal(ours[0], start[0])
-
-
-def test_early_start_choice_keeps_each_candidates_lowest_row_and_leaves_its_iterates(ball, monkeypatch):
-    """With `candidate`, each candidate keeps, at the first iteration with every term on, its
-    row of lowest energy there, and the kept rows go on exactly as in the batch of all rows
-    (rows are independent): same joints and pose to float tolerance, one row per candidate."""
-    import cotograsp_sdk.synthesis.energy as energy_module
-
-    monkeypatch.setattr(energy_module, "CONVERGENCE_RTOL", -1e9)  # never stop early: both runs 30 iterations
-    hand = load_hand("allegro")
-    obj, geo = ball
-    energy = GraspEnergy(hand, geo, touch=True, whole_surface=True, sliced_spen=True)
-    q, T_po, H, z = _ball_at_thumb_pad(hand)
-    T_po = T_po.expand(4, 4, 4).clone()
-    T_po[:, 0, 3] = torch.tensor([0.0, 0.01, -0.01, 0.02])
-    targets = ContactTargets.from_lists([{10: torch.tensor([0.03, 0, 0]), 22: torch.tensor([-0.03, 0, 0])}] * 4)
-    active = torch.zeros(4, 23, dtype=torch.bool)
-    active[:, [10, 11, 22]] = True
-    q0 = torch.stack([hand.model.pose("canonical"), hand.model.pose("canonical"), hand.model.pose("open"),
-                      hand.model.pose("open")])
-    candidate = torch.tensor([0, 1, 0, 1])  # rows 0 and 2 start candidate 0, rows 1 and 3 candidate 1
-    seen = []
-    total = GraspEnergy.total
-    monkeypatch.setattr(GraspEnergy, "total", lambda self, t: (lambda v: seen.append(v.detach()) or v)(total(self, t)))
-    every = energy.optimise(q0, T_po, targets, active, iterations=30)
-    at_switch = seen[10]  # iteration 10 of 30 is the first with E_spen and E_rep on
-    chosen = energy.optimise(q0, T_po, targets, active, iterations=30, candidate=candidate)
-    assert chosen.rows.tolist() == [int(torch.tensor([0, 2])[at_switch[[0, 2]].argmin()]),
-                                    int(torch.tensor([1, 3])[at_switch[[1, 3]].argmin()])]
-    assert len(every.rows) == 4 and chosen.iterations == every.iterations == 30
-    torch.testing.assert_close(chosen.q, every.q[chosen.rows], atol=1e-5, rtol=0)
-    torch.testing.assert_close(chosen.T_palm_object, every.T_palm_object[chosen.rows], atol=1e-6, rtol=0)

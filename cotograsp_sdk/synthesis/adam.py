@@ -39,11 +39,3 @@ class Adam:
             m.lerp_(g, 1 - BETA1)
             v.mul_(BETA2).addcmul_(g, g, value=1 - BETA2)
             p.addcdiv_(m, (v.sqrt() / bias2_sqrt).add_(EPS), value=-(lr / bias1))
-
-    def select(self, rows: Tensor) -> list[Tensor]:
-        """Keep only `rows` (an index into the first dimension) of every parameter and of its
-        moments. Returns the new parameters (leaf tensors) that the caller optimises from now on."""
-        self.params = [p.detach()[rows].requires_grad_(p.requires_grad) for p in self.params]
-        self.exp_avg = [m[rows] for m in self.exp_avg]
-        self.exp_avg_sq = [v[rows] for v in self.exp_avg_sq]
-        return self.params

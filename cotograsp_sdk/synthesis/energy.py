@@ -17,7 +17,6 @@ between them, 2-3 cm from the object, and curled neighbouring phalanges onto it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import torch
 from torch import Tensor
@@ -200,15 +199,9 @@ class GraspEnergy:
         return sum(self.w[k] * v for k, v in terms.items())
 
     def optimise(self, q0: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
-                 iterations: int = OPT_ITERATIONS, refine_pose: bool = True,
-                 candidate: Tensor | None = None) -> "Optimised":
+                 iterations: int = OPT_ITERATIONS, refine_pose: bool = True) -> tuple[Tensor, Tensor, dict[str, Tensor], int]:
         """Adam on q from q0 (B, D) and, if refine_pose, on a bounded pose change.
-
-        candidate: (B,) optional, the candidate each row is a start of. Given, each candidate
-        keeps only its lowest-energy row at the first iteration with every term switched on,
-        and the others stop there: half the rows for the last two thirds of the iterations
-        with two starts per candidate (the per-row cost is most of a step at --num 16)."""
-        rows = torch.arange(len(q0))
+        Returns q (B, D), the refined T_palm_object (B, 4, 4), final terms (B,), iterations run."""
         q = q0.clone().requires_grad_(True)
         delta_t = torch.zeros(len(q0), 3, requires_grad=refine_pose)
         delta_r = torch.zeros(len(q0), 3, requires_grad=refine_pose)
@@ -221,14 +214,7 @@ class GraspEnergy:
         for it in range(iterations):
             late = it >= iterations * LATE_TERMS_AFTER
             e = self.total(self.terms(q, refined_pose(T_palm_object, delta_t, delta_r), targets, active_zones, late))
-            grads = torch.autograd.grad(e.sum(), params)
-            if late and candidate is not None:  # rows are independent: dropping some leaves the others' steps as they were
-                keep = lowest_per_group(e.detach(), candidate)
-                rows, e, grads, candidate = rows[keep], e[keep], [g[keep] for g in grads], None
-                T_palm_object, targets, active_zones = T_palm_object[keep], targets.select(keep), active_zones[keep]
-                params = opt.select(keep)
-                q, delta_t, delta_r = params if refine_pose else (params[0], delta_t[keep], delta_r[keep])
-            opt.step(grads)
+            opt.step(torch.autograd.grad(e.sum(), params))
             if refine_pose:
                 with torch.no_grad():
                     delta_t.copy_(_clamp_norm(delta_t, POSE_REFINE_MAX_M))
@@ -241,23 +227,7 @@ class GraspEnergy:
             q = self.hand.model.clamp(q)  # E_j keeps q near the limits; the output is inside them
             T = refined_pose(T_palm_object, delta_t, delta_r)
             final = self.terms(q, T, targets, active_zones, late=True)
-        return Optimised(q.detach(), T.detach(), {k: v.detach() for k, v in final.items()}, it + 1, rows)
-
-
-class Optimised(NamedTuple):
-    """GraspEnergy.optimise's result, one row per row kept (all of them unless candidates chose)."""
-
-    q: Tensor  # (R, D) radians, inside the joint limits
-    T_palm_object: Tensor  # (R, 4, 4) the refined object centred frame -> palm
-    terms: dict[str, Tensor]  # name -> (R,) the final energy terms
-    iterations: int  # run (early stop included)
-    rows: Tensor  # (R,) long: the input row each result row is
-
-
-def lowest_per_group(values: Tensor, group: Tensor) -> Tensor:
-    """(G,) per group 0..G-1 the index of its lowest value (the first of equals, in index order);
-    values (N,), group (N,) long with every group present."""
-    return torch.stack([torch.nonzero(group == g)[:, 0][values[group == g].argmin()] for g in range(int(group.max()) + 1)])
+        return q.detach(), T.detach(), {k: v.detach() for k, v in final.items()}, it + 1
 
 
 def part_weights(zone: Tensor, mask: Tensor) -> Tensor:

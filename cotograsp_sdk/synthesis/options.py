@@ -58,10 +58,6 @@ class SynthesisOptions(BaseModel):
                             "the universal one), or the universal network trained across hands (network/universal.py)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
     pose_budget: int = Field(DEFAULT_POSE_BUDGET, ge=1, le=10_000, description="poses tried per requested grasp")
-    early_start_choice: bool = Field(True, description="each candidate keeps its lowest-energy start once every energy "
-                                                       "term is on (a third of the optimisation), and optimises "
-                                                       "that one alone from there, not every start to the end "
-                                                       "(synthesis/energy.py; speed)")
     starts: tuple[Literal["canonical", "open", "straight"], ...] = Field(
         ("canonical", "open"), min_length=1, description="initial joint configurations; the best optimised one is kept")
 
@@ -84,7 +80,6 @@ ABLATIONS: dict[str, dict] = {
     "handprint-penetration": {"whole_surface_penetration": False},
     "opposition-poses": {"opposition_poses": True},
     "centroid-spen": {"sliced_self_penetration": False},
-    "late-start-choice": {"early_start_choice": False},
 }
 
 

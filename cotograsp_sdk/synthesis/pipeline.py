@@ -27,7 +27,7 @@ from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
 from cotograsp_sdk.synthesis.adam import Adam
-from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy, lowest_per_group
+from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.force_closure import (contacts_in_force_closure, distinct_contacts,
                                                    project_zone_barycentres)
 from cotograsp_sdk.synthesis.options import SynthesisOptions
@@ -296,18 +296,17 @@ class GraspSynthesizer:
                 row_start.append("drawn")
                 row_q0.append(torch.as_tensor(a["q_drawn"], dtype=torch.float32))
         rows = torch.tensor(row_candidate)
-        res = energy.optimise(torch.stack(row_q0), T_po[rows], targets.select(rows), active[rows],
-                              refine_pose=opt.refine_pose, candidate=rows if opt.early_start_choice else None)
-        # Per candidate its lowest-energy row (the first of equals, in row order; the only one
-        # left when the optimiser chose early).
-        pick = lowest_per_group(energy.total(res.terms), rows[res.rows])
-        q_best, T_best, iters = res.q[pick], res.T_palm_object[pick], res.iterations
-        best_terms = {k: v[pick] for k, v in res.terms.items()}
-        picked_row = res.rows[pick]  # (B,) into the optimisation batch's rows
+        q, T_refined, terms, iters = energy.optimise(torch.stack(row_q0), T_po[rows], targets.select(rows), active[rows],
+                                                     refine_pose=opt.refine_pose)
+        total = energy.total(terms)  # (R,)
+        # Per candidate its lowest-energy row (the first of equals, in row order).
+        pick = torch.stack([torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()] for b in range(B)])
+        q_best, T_best = q[pick], T_refined[pick]
+        best_terms = {k: v[pick] for k, v in terms.items()}
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
         out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
-                            row_start[int(picked_row[b])], iters, stats) for b, a in enumerate(accepted)]
+                            row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
         return out, q_best, T_best
 
