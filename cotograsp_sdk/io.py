@@ -77,12 +77,19 @@ def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict]) -> 
             return {k: d[k] for k in d.files}
     arrays = build()
     if path is not None:
-        def write(tmp: str) -> None:
-            with open(tmp, "wb") as f:
-                np.savez(f, **arrays)
-
-        atomic_write(path, write)
+        atomic_write_npz(path, arrays)
     return arrays
+
+
+def atomic_write_npz(path: str | os.PathLike, arrays: dict) -> Path:
+    """Store the numpy arrays `arrays` (name -> array) as one .npz file, atomically."""
+    import numpy as np
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    return atomic_write(path, write)
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:

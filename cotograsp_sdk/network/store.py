@@ -26,7 +26,7 @@ import torch
 from torch import Tensor
 
 from cotograsp_sdk.errors import CotoError
-from cotograsp_sdk.io import atomic_write, atomic_write_json
+from cotograsp_sdk.io import atomic_write_json, atomic_write_npz
 from cotograsp_sdk.network.data import HandDataset
 from cotograsp_sdk.network.model import InputGeometry, input_geometry
 from cotograsp_sdk.paths import cache_dir
@@ -105,13 +105,7 @@ class TrainingStore:
                 parts.setdefault("graph", []).append(geo.graph.numpy().astype(np.int16))
                 parts.setdefault("distances", []).append(geo.distances.numpy().astype(np.float16))
                 parts.setdefault("neighbours", []).append(geo.neighbours.numpy().astype(np.int16))
-        arrays = {k: np.concatenate(v) for k, v in parts.items()}
-
-        def write(tmp: str) -> None:
-            with open(tmp, "wb") as f:
-                np.savez(f, **arrays)
-
-        atomic_write(self.shard_path(i), write)
+        atomic_write_npz(self.shard_path(i), {k: np.concatenate(v) for k, v in parts.items()})
 
     def load(self) -> "StoredSamples":
         missing = self.missing()
