@@ -662,3 +662,5 @@ def test_the_optimisers_adam_moves_its_parameters_as_torch_adam_does_bit_for_bit
         for a, b in zip(ours, theirs):
             assert torch.equal(a, b)
     assert not torch.equal(ours[0], start[0])
+    with pytest.raises(ValueError, match="2 parameters but 1 learning rates"):
+        Adam(ours, lrs[:1])
