@@ -68,13 +68,23 @@ def _remove(tmp: str) -> None:
 
 
 def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict]) -> dict:
-    """The arrays of the .npz cache file `path` when it exists, else build()'s (a dict of name ->
-    numpy array), then stored there atomically. path None: build() only, nothing stored."""
+    """The arrays of the .npz cache file `path` when it exists and reads back, else build()'s
+    (a dict of name -> numpy array), then stored there atomically. path None: build() only,
+    nothing stored. A cache file that does not read back (cut short by a full disk or a copy,
+    overwritten by hand, written by another numpy) is built again and replaced, with a warning:
+    a cache never decides whether a command works."""
+    import warnings
+    import zipfile
+
     import numpy as np  # here: `coto --help` imports this module and should not load numpy
 
     if path is not None and Path(path).is_file():
-        with np.load(path) as d:
-            return {k: d[k] for k in d.files}
+        try:
+            with np.load(path) as d:
+                return {k: d[k] for k in d.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+            warnings.warn(f"cache file {path} does not read back ({err.__class__.__name__}: {err}); "
+                          "building it again", stacklevel=2)
     arrays = build()
     if path is not None:
         atomic_write_npz(path, arrays)

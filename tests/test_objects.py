@@ -122,6 +122,21 @@ def test_preprocessing_is_cached_on_disk(sphere_file, monkeypatch, tmp_path):
     assert vhacd.is_file() and len(trimesh.load(vhacd, force="mesh").faces) > 0
 
 
+def test_an_unreadable_cache_file_is_built_again(sphere_file, monkeypatch, tmp_path):
+    """A cache file cut short (a full disk, a copy interrupted) costs a rebuild and a warning,
+    not the command: the SDF is built again, equal to the first, and the file replaced."""
+    monkeypatch.setenv("COTO_HOME", str(tmp_path / "home"))
+    first = ObjectGeometry(load_object(sphere_file), resolution=TEST_RES)
+    cache = first.cache_path / "sdf.npz"
+    cache.write_bytes(cache.read_bytes()[:100])
+    with pytest.warns(UserWarning, match=r"sdf\.npz does not read back"):
+        second = ObjectGeometry(load_object(sphere_file), resolution=TEST_RES)
+        values = second.sdf.values
+    torch.testing.assert_close(values, first.sdf.values)
+    with np.load(cache) as d:  # replaced by a whole file
+        assert np.array_equal(d["values"], first.sdf.values.numpy())
+
+
 def test_object_sets():
     dev, held = object_set("dev"), object_set("heldout")
     assert len(dev) == 507 and len(held) == 500

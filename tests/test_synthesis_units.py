@@ -63,8 +63,9 @@ def test_contact_wrenches_equal_the_contact_by_contact_construction():
 
 def test_a_set_found_separated_from_the_origin_is_not_in_force_closure():
     """origin_separated only ever rejects: on random contact sets its naive twin, Qhull's
-    largest ball about the origin, finds none wherever it says separated; and it does reject
-    most of the sets that are not in force closure (what makes it worth running first)."""
+    largest ball about the origin, finds none wherever it says separated; and it rejects
+    nearly every set that is not in force closure (what makes it worth running first: each one
+    it misses costs a 6-D hull)."""
     rng = np.random.default_rng(1)
     separated = not_closed = 0
     for k in range(400):
@@ -81,7 +82,7 @@ def test_a_set_found_separated_from_the_origin_is_not_in_force_closure():
             assert radius == -1.0
             separated += 1
         not_closed += radius == -1.0
-    assert 0.5 * not_closed < separated <= not_closed < 400
+    assert 0.95 * not_closed < separated <= not_closed < 400
 
 
 def test_the_halved_cones_first_give_the_full_tests_verdict():

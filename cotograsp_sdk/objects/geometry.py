@@ -298,10 +298,13 @@ class ObjectGeometry:
         cells = self._penetrable_cells
         R = cells.shape[0]
         # Per axis, the cell index: 3x faster than arithmetic on (..., 3) with a broadcast (3,).
-        x, y, z = (((xyz[a].detach() - self.sdf.origin[a]) / self.sdf.spacing).floor_().long().clamp_(0, R - 1)
-                   for a in range(3))
+        # Clamped, floored and combined in floats, in place, with one conversion to long at the
+        # end: half the time of converting each axis (10.9 -> 5.6 ms for 192 x 4784 points), the
+        # same cells. Floats hold the flat index exactly below 2^24 cells; finer grids use doubles.
+        exact = xyz.detach() if R ** 3 < 2 ** 24 else xyz.detach().double()
+        x, y, z = ((exact[a] - self.sdf.origin[a]).div_(self.sdf.spacing).clamp_(0, R - 1).floor_() for a in range(3))
         # One flat lookup: indexing with three index tensors cost 8x as long (57k points).
-        near = cells.view(-1).take((x * R + y).mul_(R).add_(z))
+        near = cells.view(-1).take(x.mul_(R).add_(y).mul_(R).add_(z).long())
         sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
         return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
 

@@ -9,6 +9,7 @@ convex hull of the unit contact wrenches.
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import nnls
 from scipy.spatial import ConvexHull, QhullError
 
 from cotograsp_sdk.tolerances import DISTINCT_CONTACT_M
@@ -25,11 +26,12 @@ MAX_PROJECTION_M = 0.03
 #: "Strictly inside": every hull facet must pass the origin by at least this margin
 #: (wrench units: newtons, torques divided by the object's radius).
 INTERIOR_MARGIN = 1e-6
-#: Steps of Gilbert's min-norm-point iteration that origin_separated spends looking for a
-#: direction that separates the origin from the wrenches before Qhull is asked (each step one
-#: (m, 6) product; 9 in 10 of the network's contact sets fail the check, most of them found
-#: separated in a few steps, and a 6-D hull costs 1-2 ms).
-SEPARATION_STEPS = 24
+#: Weight of the "weights sum to 1" row in origin_separated's non-negative least squares (unitless,
+#: against wrench entries of about 1): large enough that the weights it finds put the point near
+#: the hull's point nearest the origin, small enough to keep the system well conditioned. Any
+#: weights give a point of the hull once normalised, and the direction found is checked against
+#: every wrench, so this tunes how often a separation is found, never a verdict.
+SIMPLEX_ROW_WEIGHT = 10.0
 
 
 def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
@@ -81,7 +83,11 @@ def origin_separated(wrenches: np.ndarray) -> bool:
     (m, 6): the hull then lies in that half-space, so its largest ball about the origin is no
     wider than INTERIOR_MARGIN / 2 and ferrari_canny says -1. False proves nothing (Qhull decides).
     Tried: the least singular direction (both signs; wrenches in one hyperplane through the
-    origin, as of two contacts), then Gilbert's steps towards the hull's point nearest the origin."""
+    origin, as of two contacts), then the direction towards the origin from the hull's point
+    nearest it, found as non-negative least squares (Lawson-Hanson, scipy's nnls, about 0.1 ms):
+    min |W^T l|^2 + (SIMPLEX_ROW_WEIGHT (sum l - 1))^2 over l >= 0. On the dev contact sets that
+    reached Qhull after 24 Gilbert steps (which this replaced), 439 of 453 not in closure were
+    found separated; a 6-D hull costs 1-2 ms."""
     W = np.asarray(wrenches, dtype=float)
     limit = INTERIOR_MARGIN / 2
     if len(W) < 7:
@@ -90,17 +96,19 @@ def origin_separated(wrenches: np.ndarray) -> bool:
     s = W @ d
     if s.max() <= limit or -s.min() <= limit:
         return True
-    x = W.mean(0)  # a point of the hull; each step moves it towards the origin along the hull
-    for _ in range(SEPARATION_STEPS):
-        norm = np.linalg.norm(x)
-        if norm <= limit:
-            return False  # the origin is (nearly) in the hull
-        s = W @ x
-        if -s.min() / norm <= limit:  # every w . (-x / |x|) <= limit
-            return True
-        step = W[int(s.argmin())] - x  # towards the support point in direction -x
-        x = x + np.clip(-(x @ step) / (step @ step), 0.0, 1.0) * step
-    return False
+    A = np.vstack([W.T, np.full((1, len(W)), SIMPLEX_ROW_WEIGHT)])  # (7, m)
+    b = np.zeros(7)
+    b[-1] = SIMPLEX_ROW_WEIGHT
+    try:
+        weights, _ = nnls(A, b)
+    except RuntimeError:  # no convergence within scipy's iterations: nothing proved
+        return False
+    total = weights.sum()
+    if total <= 0:
+        return False
+    x = W.T @ weights / total  # a point of the hull, near its point nearest the origin
+    norm = np.linalg.norm(x)
+    return bool(norm > limit and (W @ x).min() / norm >= -limit)  # every w . (-x / |x|) <= limit
 
 
 def contacts_in_force_closure(points: np.ndarray, inward_normals: np.ndarray, radius_m: float) -> bool:
