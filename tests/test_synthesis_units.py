@@ -13,7 +13,7 @@ from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
 from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, contacts_in_force_closure, ferrari_canny,
                                                    is_force_closure, origin_separated,
-                                                   project_zone_barycentres)
+                                                   project_zone_barycentres, spread_out)
 from cotograsp_sdk.synthesis.pose_sampling import PALM_STANDOFF_M, PoseSampler
 
 
@@ -98,6 +98,33 @@ def test_the_halved_cones_first_give_the_full_tests_verdict():
         assert contacts_in_force_closure(p, n, 0.04) == full
         verdicts.append(full)
     assert 0 < sum(verdicts) < len(verdicts)
+
+
+def test_a_power_grasps_many_contacts_get_the_full_tests_verdict():
+    """Sets of 7-22 contacts (where a spread-out subset of 6 is tested first) get the verdict
+    of the full test, the naive twin, in both directions (here 38 of the 60 are proved by the
+    subset, and one in closure whose subset is not is still found)."""
+    rng = np.random.default_rng(3)
+    verdicts = []
+    for _ in range(60):
+        k = int(rng.integers(7, 23))
+        p, n = _sphere_contacts(rng.uniform(0, 360 if rng.random() < 0.6 else 150, k))
+        p[:, 2] = rng.uniform(-0.01, 0.01, k)
+        full = is_force_closure(contact_wrenches(p, n, np.zeros(3), 0.04))
+        assert contacts_in_force_closure(p, n, 0.04) == full
+        verdicts.append(full)
+    assert 0 < sum(verdicts) < len(verdicts)
+
+
+def test_spread_out_picks_each_point_farthest_from_those_before():
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(30, 3))
+    chosen = spread_out(points, 6)
+    assert chosen[0] == 0 and len(set(chosen.tolist())) == 6
+    for j in range(1, 6):  # naive twin: the farthest point from the chosen so far, by brute force
+        gaps = [min(np.linalg.norm(points[i] - points[c]) for c in chosen[:j]) for i in range(30)]
+        assert chosen[j] == int(np.argmax(gaps))
+    assert len(spread_out(points[:4], 6)) == 4
 
 
 def test_barycentres_far_from_the_object_are_dropped():

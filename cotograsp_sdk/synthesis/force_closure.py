@@ -32,6 +32,10 @@ INTERIOR_MARGIN = 1e-6
 #: weights give a point of the hull once normalised, and the direction found is checked against
 #: every wrench, so this tunes how often a separation is found, never a verdict.
 SIMPLEX_ROW_WEIGHT = 10.0
+#: Contacts of the spread-out subset that contacts_in_force_closure tests first in a larger set
+#: (a power grasp's 15-22 contacts: 14-28 ms per verdict). On the dev sets in force closure with
+#: more than 6 contacts, 6 spread ones were in closure themselves for 164 of 194, in about 2 ms.
+CLOSURE_SUBSET_CONTACTS = 6
 
 
 def contact_wrenches(points: np.ndarray, inward_normals: np.ndarray, centre: np.ndarray, radius_m: float,
@@ -113,18 +117,35 @@ def origin_separated(wrenches: np.ndarray) -> bool:
 
 def contacts_in_force_closure(points: np.ndarray, inward_normals: np.ndarray, radius_m: float) -> bool:
     """Whether K contacts (object centred frame, metres; inward unit normals) are in force
-    closure with FRICTION_MU cones of FRICTION_EDGES edges. Every other edge of each cone is
-    tested first: those wrenches are a subset of the full set, so their hull lies inside the full
-    hull, and if it holds a ball about the origin so does the full one; only when it does not is
-    the full set's hull built. The verdict is the full test's, except where Qhull fails on the
-    full set and not on the halved one (once in the dev run: Allegro random_014 M8, halved radius
-    0.037, full hull refused), which is now the pass it is. A power grasp's 15-18 contacts took
-    50 ms per 6-D hull, its halved cones 9 ms."""
+    closure with FRICTION_MU cones of FRICTION_EDGES edges. Subsets are tested first: the hull
+    of a subset of the wrenches lies inside the full set's hull, so if it holds a ball about the
+    origin so does the full one. First, in a set of more than CLOSURE_SUBSET_CONTACTS contacts,
+    that many spread-out ones with every other cone edge; then every contact with every other
+    edge; only when neither holds the ball is the full set's hull built. The verdict is the full
+    test's, except where Qhull fails on the full set and not on a subset (once in the dev run:
+    Allegro random_014 M8, halved radius 0.037, full hull refused), which is now the pass it is.
+    A power grasp's 15-18 contacts took 50 ms per 6-D hull, its halved cones 9 ms."""
     wrenches = contact_wrenches(points, inward_normals, np.zeros(3), radius_m)
-    if origin_separated(wrenches):  # then the halved cones, a subset, are too: both verdicts False
+    if origin_separated(wrenches):  # then every subset is too: every verdict False
         return False
-    halved = wrenches.reshape(len(points), FRICTION_EDGES, 6)[:, ::2].reshape(-1, 6)
-    return is_force_closure(halved) or is_force_closure(wrenches)
+    per_contact = wrenches.reshape(len(points), FRICTION_EDGES, 6)
+    if len(points) > CLOSURE_SUBSET_CONTACTS:
+        spread = per_contact[spread_out(np.asarray(points, dtype=float), CLOSURE_SUBSET_CONTACTS), ::2]
+        if is_force_closure(spread.reshape(-1, 6)):
+            return True
+    return is_force_closure(per_contact[:, ::2].reshape(-1, 6)) or is_force_closure(wrenches)
+
+
+def spread_out(points: np.ndarray, k: int) -> np.ndarray:
+    """(k,) indices of k of the points (P, 3), each the farthest from those chosen before it
+    (farthest-point order from the first): a subset that spans the set."""
+    chosen = [0]
+    gap = np.linalg.norm(points - points[0], axis=1)
+    while len(chosen) < min(k, len(points)):
+        i = int(gap.argmax())
+        chosen.append(i)
+        gap = np.minimum(gap, np.linalg.norm(points - points[i], axis=1))
+    return np.array(chosen)
 
 
 def project_zone_barycentres(contacts: dict[int, np.ndarray], nearest) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:
