@@ -692,3 +692,27 @@ def test_the_optimisers_adam_moves_its_parameters_as_torch_adam_does_bit_for_bit
     assert not torch.equal(ours[0], start[0])
     with pytest.raises(ValueError, match="2 parameters but 1 learning rates"):
         Adam(ours, lrs[:1])
+
+
+def test_each_targets_nearest_own_zone_point_by_brute_force(ball):
+    """_own_zone_nearest's flat search against its naive twin, a loop over targets and their
+    zone's points: the same index (the lowest of equally near points, which duplicated points
+    make), unreachable exactly where the zone has no points (a padded target's zone 0)."""
+    hand = load_hand("allegro")
+    energy = GraspEnergy(hand, ball[1])
+    zone = hand.handprint.zone
+    gen = torch.Generator().manual_seed(2)
+    targets = ContactTargets.from_lists([{3: torch.zeros(3), 10: torch.ones(3) * 0.01, 22: torch.zeros(3)},
+                                         {5: torch.zeros(3)}, {}])
+    targets.points += 0.03 * torch.randn(targets.points.shape, generator=gen)
+    H = 0.05 * torch.randn(3, len(zone), 3, generator=gen)
+    H[:, 1::2] = H[:, 0::2][:, :H[:, 1::2].shape[1]]  # every odd point on top of the even one before it
+    nearest, reachable = energy._own_zone_nearest(targets, H)
+    for b in range(3):
+        for k in range(targets.zone.shape[1]):
+            mine = torch.nonzero(zone == targets.zone[b, k])[:, 0]
+            assert bool(reachable[b, k]) == (len(mine) > 0)
+            if len(mine):
+                d2 = ((H[b, mine] - targets.points[b, k]) ** 2).sum(-1)
+                assert nearest[b, k] == mine[int(torch.nonzero(d2 == d2.min())[0, 0])]
+    assert reachable[:2].sum() == 4 and not reachable[2].any()

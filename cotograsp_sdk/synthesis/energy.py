@@ -74,6 +74,28 @@ class ContactTargets:
         return ContactTargets(self.points[rows], self.zone[rows], self.mask[rows])
 
 
+@dataclass
+class ZoneSearch:
+    """Every (target, point of the target's zone) pair of a padded target set, flat: S entries
+    instead of the (B, K, P) table padded to the largest zone (Shadow's power grasps: 22 targets
+    x 306 points per row where their zones hold 1,837; the search was 40 % of a 192-row step).
+    Entries run row by row, target by target, each zone's points in ascending index order."""
+
+    segment: Tensor  # (S,) long: b * K + k, the target each entry belongs to
+    point: Tensor  # (S,) long: the handprint point (index into N)
+    flat_point: Tensor  # (S,) long: b * N + point, into H viewed (B * N, 3)
+    target: Tensor  # (S, 3) the entry's target point
+    entry: Tensor  # (S,) long: 0 .. S - 1
+
+    @staticmethod
+    def of(targets: ContactTargets, zone_index: Tensor, zone_valid: Tensor, num_points: int) -> "ZoneSearch":
+        """zone_index, zone_valid: Handprint.zone_points, (NUM_CLASSES, P) each."""
+        b, k, j = zone_valid[targets.zone].nonzero(as_tuple=True)  # row-major: b, then k, then j ascending
+        point = zone_index[targets.zone[b, k], j]
+        return ZoneSearch(b * targets.zone.shape[1] + k, point, b * num_points + point, targets.points[b, k],
+                          torch.arange(len(b)))
+
+
 #: (1, 1, 4) the last row of a homogeneous transform.
 _HOMOGENEOUS_ROW = torch.tensor([[[0.0, 0.0, 0.0, 1.0]]])
 
@@ -110,6 +132,7 @@ class GraspEnergy:
         self.collision = hand.collision
         self.whole_surface = whole_surface
         self.sliced_spen = sliced_spen
+        self._search: tuple[ContactTargets, ZoneSearch] | None = None  # the last targets' (_zone_search)
 
     def terms(self, q: Tensor, T_palm_object: Tensor, targets: ContactTargets, active_zones: Tensor,
               late: bool) -> dict[str, Tensor]:
@@ -173,13 +196,24 @@ class GraspEnergy:
     def _own_zone_nearest(self, targets: ContactTargets, H: Tensor) -> tuple[Tensor, Tensor]:
         """(B, K) per target the index of its own zone's handprint point nearest it (H (B, N, 3),
         the same frame as the targets), and (B, K) whether its zone has handprint points (else
-        the index is arbitrary: a padded target's zone 0 has none)."""
-        index, valid = (t[targets.zone] for t in self.handprint.zone_points)  # (B, K, P) each
-        B, K, P = index.shape
-        own = torch.gather(H, 1, index.view(B, K * P, 1).expand(-1, -1, 3)).view(B, K, P, 3)
-        d2 = ((own - targets.points[:, :, None]) ** 2).sum(-1).masked_fill_(~valid, float("inf"))  # (B, K, P) m^2
-        closest, j = d2.min(-1)
-        return torch.gather(index, 2, j[..., None])[..., 0], torch.isfinite(closest)
+        the index is arbitrary: a padded target's zone 0 has none). The nearest of equals is the
+        lowest index."""
+        search = self._zone_search(targets, H.shape[1])
+        own = H.reshape(-1, 3).index_select(0, search.flat_point)  # (S, 3)
+        d2 = ((own - search.target) ** 2).sum(-1)  # (S,) m^2
+        segments = targets.zone.numel()
+        closest = torch.full((segments,), float("inf"), dtype=d2.dtype).scatter_reduce(0, search.segment, d2, "amin")
+        entry = torch.where(d2 == closest[search.segment], search.entry, len(d2))
+        first = torch.full((segments,), len(d2), dtype=torch.long).scatter_reduce(0, search.segment, entry, "amin")
+        nearest = search.point[first.clamp_(max=max(0, len(d2) - 1))] if len(d2) else torch.zeros_like(first)
+        return nearest.view_as(targets.zone), torch.isfinite(closest).view_as(targets.zone)
+
+    def _zone_search(self, targets: ContactTargets, num_points: int) -> "ZoneSearch":
+        """The search of _own_zone_nearest for these targets, built once per target set (the
+        optimiser asks every step with the same one)."""
+        if self._search is None or self._search[0] is not targets:
+            self._search = (targets, ZoneSearch.of(targets, *self.handprint.zone_points, num_points))
+        return self._search[1]
 
     def _wrench(self, Xo: Tensor, zone: Tensor, mask: Tensor) -> Tensor:
         """E_wrench (unitless: synthesis/stable_targets.py's residual, weighted by part_weights) of the
