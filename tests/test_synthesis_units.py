@@ -11,8 +11,8 @@ from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.synthesis.energy import POSE_REFINE_MAX_M, ContactTargets, GraspEnergy, _clamp_norm, refined_pose
-from cotograsp_sdk.synthesis.force_closure import (contact_wrenches, contacts_in_force_closure, ferrari_canny,
-                                                   is_force_closure, origin_separated,
+from cotograsp_sdk.synthesis.force_closure import (closure_quality, contact_wrenches, contacts_in_force_closure,
+                                                   ferrari_canny, is_force_closure, origin_separated,
                                                    project_zone_barycentres, spread_out)
 from cotograsp_sdk.synthesis.pose_sampling import PALM_STANDOFF_M, PoseSampler
 
@@ -78,6 +78,7 @@ def test_a_set_found_separated_from_the_origin_is_not_in_force_closure():
             p[:, 2] *= 0.1  # flat sets: torques about one axis dominate
         W = contact_wrenches(p, n, np.zeros(3), 0.04)
         radius = ferrari_canny(W)
+        assert closure_quality(W) == radius  # the record's contact_closure: the hull's value, or -1 proved without it
         if origin_separated(W):
             assert radius == -1.0
             separated += 1

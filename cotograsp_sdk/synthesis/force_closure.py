@@ -78,6 +78,13 @@ def ferrari_canny(wrenches: np.ndarray) -> float:
     return radius if radius > INTERIOR_MARGIN else -1.0
 
 
+def closure_quality(wrenches: np.ndarray) -> float:
+    """ferrari_canny's value, without the hull where origin_separated proves it -1.0 (most
+    contact sets that are not in closure: the record's `contact_closure` of every optimised
+    candidate is this)."""
+    return -1.0 if origin_separated(wrenches) else ferrari_canny(wrenches)
+
+
 def is_force_closure(wrenches: np.ndarray) -> bool:
     return ferrari_canny(wrenches) > 0
 

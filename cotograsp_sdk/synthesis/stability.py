@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from cotograsp_sdk.synthesis.force_closure import contact_wrenches, ferrari_canny
+from cotograsp_sdk.synthesis.force_closure import closure_quality, contact_wrenches
 from cotograsp_sdk.tolerances import CLOSING_REACH_M
 from cotograsp_sdk.zones import PART_ZONE_IDS
 
@@ -73,7 +73,7 @@ class PartContacts:
             return -1.0
         wrenches = contact_wrenches(self.points.detach().double().numpy(), self.inward.detach().double().numpy(),
                                     np.zeros(3), radius_m, mu=mu)
-        return ferrari_canny(wrenches)
+        return closure_quality(wrenches)
 
 
 def fingers_in_reach(zone: Tensor, signed_distance: Tensor, reach_m: float = CLOSING_REACH_M) -> int:
