@@ -67,12 +67,14 @@ def _remove(tmp: str) -> None:
         pass
 
 
-def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict]) -> dict:
-    """The arrays of the .npz cache file `path` when it exists and reads back, else build()'s
-    (a dict of name -> numpy array), then stored there atomically. path None: build() only,
-    nothing stored. A cache file that does not read back (cut short by a full disk or a copy,
-    overwritten by hand, written by another numpy) is built again and replaced, with a warning:
-    a cache never decides whether a command works."""
+def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict],
+                  usable: Callable[[dict], bool] | None = None) -> dict:
+    """The arrays of the .npz cache file `path` when it exists and reads back (and, given
+    `usable`, passes it), else build()'s (a dict of name -> numpy array), then stored there
+    atomically. path None: build() only, nothing stored. A cache file that does not read back
+    (cut short by a full disk or a copy, overwritten by hand, written by another numpy) or is not
+    usable is built again and replaced, with a warning: a cache never decides whether a command
+    works."""
     import warnings
     import zipfile
 
@@ -81,10 +83,13 @@ def cached_arrays(path: str | os.PathLike | None, build: Callable[[], dict]) -> 
     if path is not None and Path(path).is_file():
         try:
             with np.load(path) as d:
-                return {k: d[k] for k in d.files}
+                arrays = {k: d[k] for k in d.files}
+            if usable is None or usable(arrays):
+                return arrays
+            why = "its arrays are not the ones expected"
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
-            warnings.warn(f"cache file {path} does not read back ({err.__class__.__name__}: {err}); "
-                          "building it again", stacklevel=2)
+            why = f"{err.__class__.__name__}: {err}"
+        warnings.warn(f"cache file {path} does not read back ({why}); building it again", stacklevel=2)
     arrays = build()
     if path is not None:
         atomic_write_npz(path, arrays)

@@ -155,7 +155,7 @@ def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch,
     hand = load_hand("allegro")
     zones = frozenset(hand.topology("M3").zones)
     first = PoseSampler(hand, seed=0).sub_workspace(zones)
-    assert len(list((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npy"))) == 1
+    assert len(list((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npz"))) == 1
 
     def no_draw(*args, **kwargs):
         raise AssertionError("drew the configurations again")
@@ -163,10 +163,15 @@ def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch,
     assert np.array_equal(PoseSampler(hand, seed=5).sub_workspace(zones), first)
     monkeypatch.undo()  # a cut-short cache file is drawn again, to the same configurations
     monkeypatch.setenv("COTO_HOME", str(tmp_path))
-    cached = next((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npy"))
+    cached = next((tmp_path / "cache" / "sub_workspaces").glob("allegro-*.npz"))
     cached.write_bytes(cached.read_bytes()[:100])
-    assert np.array_equal(PoseSampler(hand, seed=0).sub_workspace(zones), first)
-    assert np.load(cached).shape[0] == pose_sampling.SUB_WORKSPACE_CONFIGS
+    with pytest.warns(UserWarning, match="does not read back"):
+        assert np.array_equal(PoseSampler(hand, seed=0).sub_workspace(zones), first)
+    with np.load(cached) as d:
+        assert d["q"].shape[0] == pose_sampling.SUB_WORKSPACE_CONFIGS
+    np.savez(cached, q=np.zeros((3, hand.model.dof)))  # readable, but not the configurations it should hold
+    with pytest.warns(UserWarning, match="not the ones expected"):
+        assert np.array_equal(PoseSampler(hand, seed=0).sub_workspace(zones), first)
 
 
 @pytest.mark.parametrize("hand_name", ["allegro", "shadow"])

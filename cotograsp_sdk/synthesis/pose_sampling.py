@@ -34,7 +34,7 @@ from cotograsp_sdk.zones import PALM_ZONE_IDS, ZONES
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.handprint.workspace import sample_collision_free
-from cotograsp_sdk.io import atomic_write
+from cotograsp_sdk.io import cached_arrays
 from cotograsp_sdk.kinematics.surface import SELF_COLLISION_POINTS_PER_LINK
 from cotograsp_sdk.paths import cache_dir
 from cotograsp_sdk.ops.sampling import voxel_downsample
@@ -123,22 +123,16 @@ class PoseSampler:
         seed = sum(1 << z for z in zones)
         key = json.dumps({"spec": self.hand.model.embodiment.spec_hash, "seed": seed, "n": SUB_WORKSPACE_CONFIGS,
                           "points_per_link": SELF_COLLISION_POINTS_PER_LINK}, sort_keys=True)
-        path = cache_dir() / "sub_workspaces" / f"{self.hand.spec.name}-{hashlib.sha256(key.encode()).hexdigest()[:16]}.npy"
-        if path.is_file():
-            try:
-                q = torch.from_numpy(np.load(path))
-                if q.shape == (SUB_WORKSPACE_CONFIGS, self.hand.model.dof):
-                    return q.to(self.hand.model.device)
-            except (OSError, ValueError):  # unreadable or cut short: drawn again below
-                pass
-        q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS,
-                                     torch.Generator().manual_seed(seed))
+        path = cache_dir() / "sub_workspaces" / f"{self.hand.spec.name}-{hashlib.sha256(key.encode()).hexdigest()[:16]}.npz"
 
-        def write(tmp: str) -> None:
-            with open(tmp, "wb") as f:
-                np.save(f, q.cpu().numpy())
-        atomic_write(path, write)
-        return q
+        def build() -> dict[str, np.ndarray]:
+            q, _ = sample_collision_free(self.hand.model, self.hand.collision, SUB_WORKSPACE_CONFIGS,
+                                         torch.Generator().manual_seed(seed))
+            return {"q": q.cpu().numpy()}
+
+        shape = (SUB_WORKSPACE_CONFIGS, self.hand.model.dof)
+        d = cached_arrays(path, build, usable=lambda a: "q" in a and a["q"].shape == shape)
+        return torch.from_numpy(d["q"]).to(self.hand.model.device)
 
     def _in_bounds(self, pts: np.ndarray) -> np.ndarray:
         """(V,) bool: palm-frame points inside the YAML's workspace ball, in front of the palm
