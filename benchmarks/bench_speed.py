@@ -1,12 +1,13 @@
 """Speed benchmark: seconds per grasp by stage as --num grows, and `coto dataset` throughput.
 
-    .venv/bin/python benchmarks/bench_speed.py [--hand allegro] [--nums 1,4,16,64] [--repeats 3] [--out benchmarks/results/speed.json]
+    .venv/bin/python benchmarks/bench_speed.py [--hand allegro] [--nums 1,4,16,64] [--repeats 3] [--devices cpu,cuda] [--out benchmarks/results/speed.json]
 
 Per case (a fixed dev object and topology: a precision, a power and a palm grasp) and per
 `--num`: wall seconds of `GraspSynthesizer.run` in one process with all cores (the median of
 `--repeats` runs with the same seed, so of the same grasps), grasps found /
 requested, and the seconds of each stage (Stats.timings_s) per found grasp, so speed is never
-bought with fewer grasps. The object's geometry is built (and cached) before the clock starts:
+bought with fewer grasps; with `--devices cpu,cuda`, each case on each device in the same
+process (the network and the optimiser on the device: synthesis/options.py `device`). The object's geometry is built (and cached) before the clock starts:
 first-use preprocessing is benchmarks/bench_objects.py's figure. Then `coto dataset` on three
 primitive objects x two topologies with 1 and 2 workers: tasks and grasps per second, from a
 fresh output folder. Writes JSON and a plot of s/grasp against --num (docs/speed_scaling.png).
@@ -28,17 +29,18 @@ CASES = (("mug", "M3", "precision"), ("duck", "M21", "power"), ("random_001", "M
 DEFAULT_NUMS = "1,4,16"
 
 
-def synthesis_rows(hand_name: str, nums: list[int], repeats: int) -> list[dict]:
+def synthesis_rows(hand_name: str, nums: list[int], repeats: int, device: str = "cpu") -> list[dict]:
     import torch
 
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
     from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, NoGraspFound
 
     torch.set_num_threads(os.cpu_count() or 1)
     hand = load_hand(hand_name)
-    synth = GraspSynthesizer(hand)
+    synth = GraspSynthesizer(hand, options=SynthesisOptions(device=device))
     refs = {r.name: r for r in object_set("dev")}
     rows = []
     for name, topology, group in CASES:
@@ -57,7 +59,7 @@ def synthesis_rows(hand_name: str, nums: list[int], repeats: int) -> list[dict]:
                     found, stats = 0, err.stats
                 runs.append((time.perf_counter() - t, found, stats))
             wall, found, stats = sorted(runs, key=lambda r: r[0])[len(runs) // 2]  # the median run
-            row = {"hand": hand_name, "object": name, "topology": topology, "group": group, "num": num, "found": found,
+            row = {"hand": hand_name, "device": device, "object": name, "topology": topology, "group": group, "num": num, "found": found,
                    "wall_s": round(wall, 3), "wall_s_runs": [round(r[0], 3) for r in runs],
                    "s_per_found_grasp": round(wall / max(found, 1), 3), "poses": stats.poses,
                    "stage_s_per_found_grasp": {k: round(v / max(found, 1), 3) for k, v in stats.timings_s.items()}}
@@ -94,14 +96,19 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
+    devices = sorted({r.get("device", "cpu") for r in rows})
     for name, topology, group in CASES:
-        mine = [r for r in rows if r["object"] == name and r["topology"] == topology]
-        ax.plot([r["num"] for r in mine], [r["s_per_found_grasp"] for r in mine], "o-", label=f"{topology} {name} ({group})")
+        for device in devices:
+            mine = [r for r in rows if r["object"] == name and r["topology"] == topology and r.get("device", "cpu") == device]
+            label = f"{topology} {name} ({group})" + (f", {device}" if len(devices) > 1 else "")
+            ax.plot([r["num"] for r in mine], [r["s_per_found_grasp"] for r in mine], "o-" if device == "cpu" else "s--",
+                    label=label)
     ax.set_xscale("log", base=2)
     ax.set_xlabel("--num (grasps requested)")
     ax.set_ylabel("seconds per found grasp")
     ax.axhline(0.25, color="grey", ls="--", lw=0.8, label="target, amortised (0.25 s)")
-    ax.set_title(f"{rows[0]['hand']}: synthesis time per grasp, 2 CPU cores")
+    ax.set_title(f"{rows[0]['hand']}: synthesis time per grasp, {os.cpu_count()} CPU cores"
+                 + (f" and {', '.join(d for d in devices if d != 'cpu')}" if len(devices) > 1 else ""))
     ax.legend(fontsize=8)
     fig.tight_layout()
     from cotograsp_sdk.io import atomic_write
@@ -115,6 +122,7 @@ def main() -> None:
     ap.add_argument("--nums", default=DEFAULT_NUMS)
     ap.add_argument("--repeats", type=int, default=3, help="runs per case and --num; the median is reported "
                     "(this machine's speed drifts by a third between runs)")
+    ap.add_argument("--devices", default="cpu", help="comma-separated: cpu, cuda, cuda:N (each case on each)")
     ap.add_argument("--no-dataset", action="store_true")
     ap.add_argument("--out", default="benchmarks/results/speed.json")
     ap.add_argument("--plot", default="docs/speed_scaling.png")
@@ -123,11 +131,18 @@ def main() -> None:
 
     from cotograsp_sdk.io import atomic_write_json
 
+    from cotograsp_sdk.device import torch_device
+
     nums = [int(n) for n in args.nums.split(",")]
-    rows = synthesis_rows(args.hand, nums, args.repeats)
+    devices = [d.strip() for d in args.devices.split(",")]
+    for d in devices:
+        torch_device(d, "--devices")  # every name valid and its GPU present before the first run
+    rows = [r for d in devices for r in synthesis_rows(args.hand, nums, args.repeats, d)]
+    gpus = [torch.cuda.get_device_name(i) for i in range(torch.cuda.device_count())] if torch.cuda.is_available() else []
     report = {
         "benchmark": "speed",
-        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__},
+        "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__,
+                    "gpus": gpus},
         "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip(),
         "synthesis": rows,
         "dataset": [] if args.no_dataset else dataset_rows(args.hand),

@@ -54,6 +54,8 @@ def register(sub) -> None:
         p.add_argument("--" + field.replace("_", "-"), type=int, default=option_default(SynthesisOptions, field),
                        help=option_help(SynthesisOptions, field))
     p.add_argument("--weights", help="network checkpoint (default: as --network says)")
+    p.add_argument("--device", default=option_default(SynthesisOptions, "device"),
+                   help=option_help(SynthesisOptions, "device"))
     add_json_flag(p)
     p.set_defaults(func=cmd_grasp)
 
@@ -61,8 +63,13 @@ def register(sub) -> None:
 def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
-    fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "network", "pose_budget", "resample_budget")}
-    return validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
+    from cotograsp_sdk.device import torch_device
+
+    fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "network", "pose_budget",
+                                            "resample_budget", "device")}
+    options = validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
+    torch_device(options.device)  # a GPU asked for must exist before anything is loaded
+    return options
 
 
 def cmd_grasp(args) -> int:

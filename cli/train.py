@@ -69,17 +69,14 @@ def _check(args) -> None:
         raise CotoError(f"--realising-fraction must be in [0, 1], got {args.realising_fraction}")
     if args.threads is not None and args.threads < 1:
         raise CotoError(f"--threads must be at least 1, got {args.threads}")
-    if args.device != "cpu" and not args.device.startswith("cuda"):
-        raise CotoError(f"--device must be cpu, cuda or cuda:N, got {args.device!r}")
+    from cotograsp_sdk.device import torch_device
+
+    torch_device(args.device)  # cpu, cuda or cuda:N, and that GPU exists
 
 
 def cmd_train(args) -> int:
     _check(args)
     _hands(args), _init_from(args)  # fail (and make the variants) before any process starts
-    import torch
-
-    if args.device.startswith("cuda") and not torch.cuda.is_available():
-        raise CotoError(f"--device {args.device}: this torch build sees no CUDA GPU (torch {torch.__version__}); use --device cpu")
     from cotograsp_sdk.network.config import preset
 
     batch = preset(args.preset).batch_size

@@ -14,6 +14,7 @@ through this class: none of them builds a topology table or a contact test of it
 
 from __future__ import annotations
 
+import copy
 from functools import cached_property
 
 import numpy as np
@@ -39,6 +40,7 @@ class Hand:
         self.num_handprint_points = num_handprint_points
         self.model = HandModel(embodiment)  # checks the spec against the URDF
         self._workspaces: dict[WorkspaceParams, Workspace] = {}
+        self._on: dict[torch.device, Hand] = {}  # on(): this hand's copies on other devices
 
     @property
     def name(self) -> str:
@@ -76,6 +78,31 @@ class Hand:
     @cached_property
     def topologies(self) -> HandTopologies:
         return topologies_of(self.embodiment)
+
+    def on(self, device: torch.device | str) -> "Hand":
+        """This hand with its FK, handprint, whole surface and self-collision test on `device`
+        (what the optimiser reads), made once per device; on the hand's own device, itself."""
+        device = torch.device(device)
+        if device == self.model.device:
+            return self
+        if device not in self._on:
+            self._on[device] = self.copy_on(device)
+        return self._on[device]
+
+    def copy_on(self, device: torch.device) -> "Hand":
+        """A copy of this hand whose FK, handprint, whole surface and self-collision test are on
+        `device`, the rest shared (on() keeps one per device)."""
+        from cotograsp_sdk.device import on_device
+
+        other = copy.copy(self)
+        other.model = HandModel(self.embodiment, device)
+        other.__dict__["handprint"] = on_device(self.handprint, device)
+        other.__dict__["surface"] = on_device(self.surface, device)
+        collision = on_device(self.collision, device)
+        collision.hand = other.model  # its cached rest gaps are computed from the model
+        other.__dict__["collision"] = collision
+        other._on = {}
+        return other
 
     def topology(self, name: str) -> HandTopology:
         """`M3`, `m3` or `F24` on this hand; unknown or unsupported names list the valid ones."""

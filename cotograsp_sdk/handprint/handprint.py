@@ -111,7 +111,7 @@ class Handprint:
         without points), P the most points of one zone. A search among one zone's points reads
         P of them, not all N."""
         counts = torch.bincount(self.zone, minlength=NUM_CLASSES)
-        index = torch.zeros(NUM_CLASSES, max(1, int(counts.max())), dtype=torch.long)
+        index = torch.zeros(NUM_CLASSES, max(1, int(counts.max())), dtype=torch.long, device=self.zone.device)
         valid = torch.zeros_like(index, dtype=torch.bool)
         for z in range(NUM_CLASSES):
             mine = torch.nonzero(self.zone == z)[:, 0]
@@ -120,7 +120,7 @@ class Handprint:
 
     def subset(self, every: int) -> "Handprint":
         """Every `every`-th point (a coarser handprint for inner loops; each zone keeps points)."""
-        idx = torch.arange(0, self.num_points, every)
+        idx = torch.arange(0, self.num_points, every, device=self.points.device)
         return Handprint(self.points[idx], self.normals[idx], self.link_index[idx], self.zone[idx])
 
     def __post_init__(self) -> None:

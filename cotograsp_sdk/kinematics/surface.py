@@ -215,7 +215,7 @@ class SelfCollision:
             rows, pairs = torch.nonzero(lower < self.slice_margin.amax(dim=(-1, -2)), as_tuple=True)
         gap = torch.cdist(c[rows, a[pairs]], c[rows, b[pairs]])  # (n, S, S)
         hinge = torch.relu(self.slice_margin[pairs] - gap).amax(dim=(-1, -2))
-        return torch.zeros(len(T), dtype=c.dtype).index_add(0, rows, hinge)
+        return torch.zeros(len(T), dtype=c.dtype, device=c.device).index_add(0, rows, hinge)
 
     @cached_property
     def _slice_reach(self) -> Tensor:

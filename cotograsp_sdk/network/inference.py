@@ -84,10 +84,14 @@ def checkpoint_for(hand: Hand, weights: str | Path | None = None) -> Path:
 
 
 class ContactPredictor:
-    def __init__(self, hand: Hand, weights: str | Path | None = None):
+    def __init__(self, hand: Hand, weights: str | Path | None = None, device: torch.device | str = "cpu"):
+        """device: where the network runs (device.py); inputs and outputs stay on the CPU, and
+        the generator's draws are made there, so a seed picks the same points and z anywhere."""
         path = checkpoint_for(hand, weights)
+        self.device = torch.device(device)
         self.model, self.meta = load_model(path, hand.name, hand.embodiment.spec_hash, NUM_CLASSES,
                                            same_surface=lambda theirs: same_surface(hand.fingerprint, theirs))
+        self.model.to(self.device)
         self.cfg = self.model.cfg
         params = workspace_params_of(self.meta)
         # The universal network reads the hand's own workspace; a hand's network ships its own.
@@ -97,11 +101,13 @@ class ContactPredictor:
             raise CotoError(f"checkpoint {path}: workspace has shape {tuple(self.workspace.shape)}, expected ({params.num_points}, 3)")
         self.frame = frame_for(self.cfg, hand, self.workspace)
         # What the network reads: the workspace in its frame (the palm frame but for the universal network).
-        self._network_workspace = self.workspace if self.frame is None else self.frame.positions(self.workspace)
+        self._network_workspace = (self.workspace if self.frame is None else
+                                   self.frame.positions(self.workspace)).to(self.device)
         self.topologies = hand.topologies
         self.weights_path = path
         self.hand_classes = torch.zeros(NUM_CLASSES, dtype=torch.bool)
         self.hand_classes[[0, *hand.spec.zone_ids()]] = True
+        self.hand_classes = self.hand_classes.to(self.device)
 
     @torch.no_grad()
     def predict(self, points: Tensor, outward_normals: Tensor, topologies: list[str], num_samples: int = 1,
@@ -115,7 +121,7 @@ class ContactPredictor:
         ids = [self.topologies.get(t).id for t in topologies]
         T, S = len(ids), num_samples
         encoding, z = self._encode(points, outward_normals, ids, S, generator)
-        probs = self._probs(encoding.repeat(S), z).view(T, S, -1, self.cfg.num_classes)
+        probs = self._probs(encoding.repeat(S), z).view(T, S, -1, self.cfg.num_classes).cpu()
         return Prediction(ids, probs.argmax(-1), probs, self.workspace)
 
     @torch.no_grad()
@@ -135,11 +141,12 @@ class ContactPredictor:
         pick = torch.randperm(len(points), generator=generator)[:n] if len(points) >= n else \
             torch.randint(len(points), (n,), generator=generator)
         cloud = torch.cat([points, -outward_normals], dim=-1).float()[pick][None].expand(len(ids), -1, -1)
+        cloud = cloud.to(self.device)
         if self.frame is not None:
             cloud = self.frame.points(cloud)
-        slots = torch.tensor([topology_index(int(i[1:])) for i in ids])
+        slots = torch.tensor([topology_index(int(i[1:])) for i in ids], device=self.device)
         encoding = self.model.encode(cloud, slots, self._network_workspace)
-        z = torch.randn(len(ids) * S, self.cfg.latent_dim, generator=generator)
+        z = torch.randn(len(ids) * S, self.cfg.latent_dim, generator=generator).to(self.device)
         return encoding, z
 
     def _probs(self, encoding, z: Tensor) -> Tensor:
@@ -170,10 +177,10 @@ class Draws:
 
     @torch.no_grad()
     def labels(self, s: int) -> Tensor:
-        """(W,) zone id per workspace point of draw s (0 = no contact)."""
+        """(W,) zone id per workspace point of draw s (0 = no contact), on the CPU."""
         while len(self._labels) <= s:
             chunk = self._z[len(self._labels):len(self._labels) + DECODE_CHUNK]
-            self._labels.extend(self._predictor._probs(self._encoding.repeat(len(chunk)), chunk).argmax(-1))
+            self._labels.extend(self._predictor._probs(self._encoding.repeat(len(chunk)), chunk).argmax(-1).cpu())
         return self._labels[s]
 
     def contacts(self, s: int) -> dict[int, Tensor]:

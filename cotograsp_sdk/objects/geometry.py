@@ -14,6 +14,7 @@ keyed by the file's content and the parameters.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 from dataclasses import dataclass
@@ -172,6 +173,7 @@ class ObjectGeometry:
             np.median(self._tree.query(self.samples[:2000], k=2)[0][:, 1]))
         self.cache_path = self._cache_folder() if use_cache else None
         self._scratch: Path | None = None  # convex_decomposition()'s folder when uncached
+        self._on: dict[torch.device, ObjectGeometry] = {}  # on(): copies for other devices
         self.sdf = self._load_or_build_sdf()
 
     # -- cache ---------------------------------------------------------------------
@@ -266,6 +268,29 @@ class ObjectGeometry:
         tree = cKDTree(self.samples[::FAR_SUBSAMPLE])
         return tree, float(tree.query(self.samples, workers=_workers(len(self.samples)))[0].max())
 
+    def on(self, device: torch.device | str) -> "ObjectGeometry":
+        """This geometry with the grids the optimiser reads on `device`, made once per device;
+        on the grids' own device, itself."""
+        device = torch.device(device)
+        if device == self.sdf.values.device:
+            return self
+        if device not in self._on:
+            self._on[device] = self.copy_on(device)
+        return self._on[device]
+
+    def copy_on(self, device: torch.device) -> "ObjectGeometry":
+        """A copy whose grids the optimiser reads (the SDF, the physics depth and the penetrable
+        cells) are on `device`; kd-trees, meshes and samples stay shared, on the CPU."""
+        from cotograsp_sdk.device import on_device
+
+        other = copy.copy(self)
+        other.sdf = on_device(self.sdf, device)
+        other.__dict__["physics_depth_grid"] = on_device(self.physics_depth_grid, device)
+        other.__dict__["_sdf_and_depth"] = on_device(self._sdf_and_depth, device)
+        other.__dict__["_penetrable_cells"] = self._penetrable_cells.to(device)
+        other._on = {}
+        return other
+
     # -- queries ---------------------------------------------------------------------
     def signed_distance(self, points: Tensor) -> Tensor:
         """(..., 3) centred-frame points (metres) -> (...) signed distance, negative inside;
@@ -306,7 +331,8 @@ class ObjectGeometry:
         # One flat lookup: indexing with three index tensors cost 8x as long (57k points).
         near = cells.view(-1).take(x.mul_(R).add_(y).mul_(R).add_(z).long())
         sdf, depth = self.signed_distance_and_physics_depth(xyz[:, near].T)
-        return torch.zeros(xyz.shape[1:], dtype=sdf.dtype).masked_scatter(near, torch.maximum(torch.relu(-sdf), depth))
+        return torch.zeros(xyz.shape[1:], dtype=sdf.dtype, device=xyz.device).masked_scatter(
+            near, torch.maximum(torch.relu(-sdf), depth))
 
     @cached_property
     def _penetrable_cells(self) -> Tensor:

@@ -60,7 +60,7 @@ class ContactTargets:
 
     @staticmethod
     def from_lists(items: list[dict[int, Tensor]]) -> "ContactTargets":
-        """items: per grasp, zone -> (3,) target point (object frame)."""
+        """items: per grasp, zone -> (3,) target point (object frame). On the CPU (`to` moves them)."""
         K = max(1, max(len(d) for d in items))
         B = len(items)
         pts, zone, mask = torch.zeros(B, K, 3), torch.zeros(B, K, dtype=torch.long), torch.zeros(B, K, dtype=torch.bool)
@@ -68,6 +68,9 @@ class ContactTargets:
             for k, (z, v) in enumerate(sorted(d.items())):
                 pts[b, k], zone[b, k], mask[b, k] = torch.as_tensor(v, dtype=torch.float32), z, True
         return ContactTargets(pts, zone, mask)
+
+    def to(self, device: torch.device) -> "ContactTargets":
+        return ContactTargets(self.points.to(device), self.zone.to(device), self.mask.to(device))
 
     def select(self, rows: Tensor) -> "ContactTargets":
         """The targets of grasps `rows` (R,) long, in that order (a grasp may appear twice)."""
@@ -93,7 +96,7 @@ class ZoneSearch:
         b, k, j = zone_valid[targets.zone].nonzero(as_tuple=True)  # row-major: b, then k, then j ascending
         point = zone_index[targets.zone[b, k], j]
         return ZoneSearch(b * targets.zone.shape[1] + k, point, b * num_points + point, targets.points[b, k],
-                          torch.arange(len(b)))
+                          torch.arange(len(b), device=b.device))
 
 
 #: (1, 1, 4) the last row of a homogeneous transform.
@@ -109,7 +112,7 @@ def refined_pose(T_palm_object: Tensor, delta_t: Tensor, delta_r: Tensor) -> Ten
     K = torch.stack([o, -z, y, z, o, -x, -y, x, o], -1).view(-1, 3, 3)  # (B, 3, 3) skew(delta_r)
     R = torch.linalg.matrix_exp(K)
     top = torch.cat([R @ T_palm_object[:, :3, :3], (T_palm_object[:, :3, 3] + delta_t)[..., None]], -1)  # (B, 3, 4)
-    return torch.cat([top, _HOMOGENEOUS_ROW.expand(len(top), 1, 4)], 1)
+    return torch.cat([top, _homogeneous_rows(top)], 1)
 
 
 class GraspEnergy:
@@ -123,7 +126,7 @@ class GraspEnergy:
         sliced_spen: E_spen between the links' slice centres (else their centroids)."""
         self.hand, self.geo = hand, geometry
         self.handprint = hand.handprint
-        self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE)
+        self.every = torch.arange(0, len(hand.handprint.zone), HANDPRINT_STRIDE, device=hand.model.device)
         w = hand.spec.energy_weights
         self.w = {"dist": w.dist, "pen": w.pen, "spen": w.spen, "joint": w.joint, "rep": w.rep, "wrench": w.wrench if wrench else 0.0,
                   "touch": w.touch if touch else 0.0}
@@ -170,7 +173,7 @@ class GraspEnergy:
         # E_touch: each requested zone's nearest (sub-sampled) point onto the object, squared
         # (m^2). E_dist pulls a zone to one predicted point; a zone that cannot reach it stops
         # short, and the recogniser, which asks only that the zone touch, reads it as missing.
-        zone_gap = torch.full((len(sdf), NUM_CLASSES), float("inf"), dtype=sdf.dtype).scatter_reduce(
+        zone_gap = torch.full((len(sdf), NUM_CLASSES), float("inf"), dtype=sdf.dtype, device=sdf.device).scatter_reduce(
             1, zs.expand(len(sdf), -1), sdf, reduce="amin")  # (B, NUM_CLASSES) metres, inf: no points
         wanted = active_zones & torch.isfinite(zone_gap)
         e_touch = (torch.relu(torch.where(wanted, zone_gap, torch.zeros_like(zone_gap)) - TOUCH_GAP_M) ** 2).sum(-1)
@@ -202,9 +205,11 @@ class GraspEnergy:
         own = H.reshape(-1, 3).index_select(0, search.flat_point)  # (S, 3)
         d2 = ((own - search.target) ** 2).sum(-1)  # (S,) m^2
         segments = targets.zone.numel()
-        closest = torch.full((segments,), float("inf"), dtype=d2.dtype).scatter_reduce(0, search.segment, d2, "amin")
+        closest = torch.full((segments,), float("inf"), dtype=d2.dtype, device=d2.device).scatter_reduce(
+            0, search.segment, d2, "amin")
         entry = torch.where(d2 == closest[search.segment], search.entry, len(d2))
-        first = torch.full((segments,), len(d2), dtype=torch.long).scatter_reduce(0, search.segment, entry, "amin")
+        first = torch.full((segments,), len(d2), dtype=torch.long, device=d2.device).scatter_reduce(
+            0, search.segment, entry, "amin")
         nearest = search.point[first.clamp_(max=max(0, len(d2) - 1))] if len(d2) else torch.zeros_like(first)
         return nearest.view_as(targets.zone), torch.isfinite(closest).view_as(targets.zone)
 
@@ -237,8 +242,8 @@ class GraspEnergy:
         """Adam on q from q0 (B, D) and, if refine_pose, on a bounded pose change.
         Returns q (B, D), the refined T_palm_object (B, 4, 4), final terms (B,), iterations run."""
         q = q0.clone().requires_grad_(True)
-        delta_t = torch.zeros(len(q0), 3, requires_grad=refine_pose)
-        delta_r = torch.zeros(len(q0), 3, requires_grad=refine_pose)
+        delta_t = torch.zeros(len(q0), 3, device=q0.device, requires_grad=refine_pose)
+        delta_r = torch.zeros(len(q0), 3, device=q0.device, requires_grad=refine_pose)
         params, lrs = [q], [OPT_LEARNING_RATE]
         if refine_pose:
             params, lrs = [q, delta_t, delta_r], [OPT_LEARNING_RATE, POSE_LEARNING_RATE_M, POSE_LEARNING_RATE_RAD]
@@ -267,7 +272,7 @@ class GraspEnergy:
 def part_weights(zone: Tensor, mask: Tensor) -> Tensor:
     """(B, K) per target 1 / the number of the row's targets on its hand part (0 where masked
     out), for a padded batch of target zones (B, K) and mask (B, K): each part weighs one push."""
-    part = PART_OF_ZONE[zone]
+    part = PART_OF_ZONE.to(zone.device)[zone]
     per_part = torch.nn.functional.one_hot(part, len(PART_ZONE_IDS)) * mask[..., None]  # (B, K, parts)
     count = per_part.sum(1).gather(1, part)  # (B, K)
     return mask / count.clamp_min(1)
@@ -277,7 +282,13 @@ def _rigid_inverse(T: Tensor) -> Tensor:
     """(B, 4, 4) rigid transforms -> their inverses [R^T, -R^T t] (differentiable)."""
     R_inv = T[:, :3, :3].transpose(1, 2)
     top = torch.cat([R_inv, -(R_inv @ T[:, :3, 3:])], -1)  # (B, 3, 4)
-    return torch.cat([top, _HOMOGENEOUS_ROW.expand(len(T), 1, 4)], 1)
+    return torch.cat([top, _homogeneous_rows(top)], 1)
+
+
+def _homogeneous_rows(top: Tensor) -> Tensor:
+    """(B, 1, 4) the last rows of B homogeneous transforms whose top rows are `top` (B, 3, 4),
+    on its device and in its dtype."""
+    return _HOMOGENEOUS_ROW.to(top.device, top.dtype).expand(len(top), 1, 4)  # .to: itself on the CPU
 
 
 def _clamp_norm(x: Tensor, limit: float) -> Tensor:

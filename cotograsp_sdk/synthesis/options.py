@@ -7,6 +7,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from cotograsp_sdk.device import DEVICE_PATTERN
+
 #: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
 DEFAULT_RESAMPLE_BUDGET = 20
 #: Poses tried per requested grasp before the run gives up on it.
@@ -58,6 +60,9 @@ class SynthesisOptions(BaseModel):
                             "the universal one), or the universal network trained across hands (network/universal.py)")
     resample_budget: int = Field(DEFAULT_RESAMPLE_BUDGET, ge=1, le=1000, description="network samples per pose (paper: 20)")
     pose_budget: int = Field(DEFAULT_POSE_BUDGET, ge=1, le=10_000, description="poses tried per requested grasp")
+    device: str = Field("cpu", pattern=DEVICE_PATTERN,
+                        description="where the network and the optimiser (FK, energy, SDF lookups) run: cpu, cuda or "
+                                    "cuda:N; pose sampling, force closure, recognition and PyBullet stay on the CPU")
     starts: tuple[Literal["canonical", "open", "straight"], ...] = Field(
         ("canonical", "open"), min_length=1, description="initial joint configurations; the best optimised one is kept")
 

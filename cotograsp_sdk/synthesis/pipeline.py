@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from cotograsp_sdk import __version__
+from cotograsp_sdk.device import torch_device
 from cotograsp_sdk.errors import EXIT_NOTHING_FOUND, CotoError
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.network.evaluate import label_consistent, zone_set
@@ -82,7 +83,9 @@ class GraspSynthesizer:
         # The no-network baseline needs no checkpoint.
         if weights is None and self.options.network == "universal":
             weights = UNIVERSAL
-        self.predictor = ContactPredictor(hand, weights) if self.options.use_network else None
+        self.device = torch_device(self.options.device, "device")
+        self._hand_on_device = hand.on(self.device)  # what the optimiser and the squeeze read
+        self.predictor = ContactPredictor(hand, weights, self.device) if self.options.use_network else None
         self._sampler: PoseSampler | None = None
         self._probe = None  # PyBullet scene for the final check's penetration test
         with torch.no_grad():
@@ -274,10 +277,11 @@ class GraspSynthesizer:
         """Optimise the accepted candidates in one batch (every start; per candidate the start of
         lowest energy is kept). Returns their records (final check filled in; squeezed joints
         added by _squeezed to those kept), joints (B, D) and T_palm_objectcentred (B, 4, 4)."""
-        hand, opt = self.hand, self.options
+        hand, opt, dev = self.hand, self.options, self.device
         t = time.perf_counter()
-        energy = GraspEnergy(hand, geo, wrench=opt.wrench_energy, whole_surface=opt.whole_surface_penetration,
-                            touch=opt.touch_energy, sliced_spen=opt.sliced_self_penetration)
+        energy = GraspEnergy(self._hand_on_device, geo.on(dev), wrench=opt.wrench_energy,
+                             whole_surface=opt.whole_surface_penetration, touch=opt.touch_energy,
+                             sliced_spen=opt.sliced_self_penetration)
         B = len(accepted)
         T_po = torch.tensor(np.stack([a["T_palm_objectcentred"] for a in accepted]), dtype=torch.float32)
         targets = ContactTargets.from_lists([a["targets"] for a in accepted])
@@ -296,8 +300,10 @@ class GraspSynthesizer:
                 row_start.append("drawn")
                 row_q0.append(torch.as_tensor(a["q_drawn"], dtype=torch.float32))
         rows = torch.tensor(row_candidate)
-        q, T_refined, terms, iters = energy.optimise(torch.stack(row_q0), T_po[rows], targets.select(rows), active[rows],
+        q, T_refined, terms, iters = energy.optimise(torch.stack(row_q0).to(dev), T_po[rows].to(dev),
+                                                     targets.select(rows).to(dev), active[rows].to(dev),
                                                      refine_pose=opt.refine_pose)
+        q, T_refined, terms = q.cpu(), T_refined.cpu(), {k: v.cpu() for k, v in terms.items()}  # one crossing
         total = energy.total(terms)  # (R,)
         # Per candidate its lowest-energy row (the first of equals, in row order).
         pick = torch.stack([torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()] for b in range(B)])
@@ -317,7 +323,7 @@ class GraspSynthesizer:
         if not records:
             return []
         t = time.perf_counter()
-        q_squeeze = self._squeeze(q, torch.linalg.inv(T_po), geo)
+        q_squeeze = self._squeeze(q.to(self.device), torch.linalg.inv(T_po).to(self.device), geo.on(self.device)).cpu()
         stats.timings_s["optimisation"] += time.perf_counter() - t
         return [r.model_copy(update={"squeezed_joints": self.hand.model.joint_dict(qs.numpy())})
                 for r, qs in zip(records, q_squeeze)]
@@ -376,8 +382,9 @@ class GraspSynthesizer:
 
     def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo) -> torch.Tensor:
         """Execution aid (seed J): hand points near the object pushed `squeeze.distance_m` towards
-        its centre (the object-frame origin), solved for q by a few gradient steps."""
-        hand = self.hand
+        its centre (the object-frame origin), solved for q by a few gradient steps; on the
+        synthesiser's device (q, T_op and geo there)."""
+        hand = self._hand_on_device
         d = hand.spec.squeeze.distance_m
         hp = hand.handprint.subset(HANDPRINT_STRIDE)
         with torch.no_grad():

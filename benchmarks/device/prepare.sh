@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Prepares `.whl/` (git-ignored) for the GPU check (check.sh) on a lent device machine, whose
+# Python is 3.12 with torch, numpy, scipy, matplotlib, lxml, pluggy, pyyaml, tqdm and
+# safetensors but none of this project's other dependencies, and which reaches no network.
+#
+#   bash benchmarks/device/prepare.sh      # here, once: about 30 MB; needs PyPI and Python 3.12
+#
+# Python-3.12 wheels of the missing dependencies (pip download), and pybullet, which PyPI has
+# only as source for 3.12: built here once (20-40 min on 2 cores; kept in $PYBULLET_WHEELS
+# between sessions), its library stripped of debug symbols (134 MB -> 8 MB) and unpacked with
+# the pybullet_data files the dev objects of the check need, into .whl/site/.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+PY312=${PY312:-$(command -v python3.12 || echo /root/.pyenv/versions/3.12.1/bin/python)}
+PYBULLET_WHEELS=${PYBULLET_WHEELS:-/work/wheels312}
+PIP=(.venv/bin/python -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp
+     --platform manylinux_2_28_x86_64 --platform manylinux_2_27_x86_64 --platform manylinux_2_24_x86_64
+     --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 -d .whl)
+grep -qx '/.whl/' .git/info/exclude 2>/dev/null || echo '/.whl/' >> .git/info/exclude
+rm -rf .whl && mkdir -p .whl/site
+# The versions this project's venv runs (pydantic and pydantic_core must match each other).
+for pkg in pydantic pydantic_core annotated_types typing_inspection trimesh rtree manifold3d yourdfpy \
+           pytorch_kinematics arm_pytorch_utilities pytorch_seed fast_simplification fpsample libigl vhacdx; do
+  version=$(.venv/bin/python -m pip show "$pkg" 2>/dev/null | sed -n 's/^Version: //p')
+  "${PIP[@]}" "$pkg${version:+==$version}"
+done
+if ! ls "$PYBULLET_WHEELS"/pybullet-*-cp312-*.whl >/dev/null 2>&1; then
+  mkdir -p "$PYBULLET_WHEELS"
+  "$PY312" -m pip wheel --no-deps -w "$PYBULLET_WHEELS" pybullet==3.2.7
+fi
+tmp=$(mktemp -d)
+unzip -q "$PYBULLET_WHEELS"/pybullet-*-cp312-*.whl -d "$tmp"
+strip -o .whl/site/"$(basename "$tmp"/pybullet.cpython-312-*.so)" "$tmp"/pybullet.cpython-312-*.so
+data="$tmp/pybullet_data"
+mkdir -p .whl/site/pybullet_data/random_urdfs
+cp "$data"/__init__.py .whl/site/pybullet_data/
+cp -r "$data"/objects "$data"/toys .whl/site/pybullet_data/
+cp "$data"/duck_vhacd.obj "$data"/teddy2_VHACD_CHs.obj "$data"/bunny.obj .whl/site/pybullet_data/
+cp -r "$data"/random_urdfs/00[0-9] .whl/site/pybullet_data/random_urdfs/
+rm -rf "$tmp"
+# The hands' derived data (handprints, workspaces, sub-workspace draws: about 5 MB, keyed by the
+# hands' files), so the check spends its minutes on the GPU, not rebuilding them.
+mkdir -p .whl/coto-home/cache
+for d in handprints workspaces sub_workspaces; do
+  [ -d "${COTO_HOME:-$HOME/.cotograsp}/cache/$d" ] && cp -r "${COTO_HOME:-$HOME/.cotograsp}/cache/$d" .whl/coto-home/cache/
+done
+du -sh .whl
