@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 import warnings
 
@@ -56,8 +57,15 @@ def build_parser(argv: list[str] | None = None, full: bool = False) -> argparse.
     return parser
 
 
+def _terminated(signum, frame) -> None:
+    # SIGTERM (a job scheduler's, or `kill`) stops a command as Ctrl-C does: a bench or dataset
+    # run saves its manifest with the running units back to pending, so --resume loses nothing.
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
     warnings.simplefilter("default")
+    signal.signal(signal.SIGTERM, _terminated)
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser(argv)
     args = parser.parse_args(argv)

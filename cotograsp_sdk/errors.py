@@ -13,7 +13,7 @@ EXIT_USAGE = 2
 EXIT_NOTHING_FOUND = 3
 #: `coto bench` / `coto dataset` finished, but some units failed after their retries.
 EXIT_UNITS_FAILED = 4
-#: Interrupted by Ctrl-C (SIGINT); what finished is kept and a rerun resumes.
+#: Interrupted by Ctrl-C (SIGINT) or SIGTERM; what finished is kept and a rerun resumes.
 EXIT_INTERRUPTED = 130
 
 

@@ -94,7 +94,7 @@ def _wait_until_done(out, n: int, timeout_s: float = 240) -> dict:
     raise AssertionError(f"fewer than {n} units done after {timeout_s} s")
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
 def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     out = tmp_path / "run"
     proc = _start_dataset(objects_dir, out)
@@ -104,7 +104,7 @@ def test_kill_midway_then_resume_loses_nothing(sig, objects_dir, tmp_path):
     m = json.loads((out / "manifest.json").read_text())
     done_at_kill = {k for k, st in m["units"].items() if st["status"] == "done"}
     assert 1 <= len(done_at_kill) < 3, "the run finished before the signal: nothing was tested"
-    if sig == signal.SIGINT:
+    if sig in (signal.SIGINT, signal.SIGTERM):  # a scheduler's SIGTERM stops the run as Ctrl-C does
         assert proc.returncode == 130 and m["interrupted"] is True
         assert not any(st["status"] == "running" for st in m["units"].values())
     res = run_dataset("allegro", str(objects_dir), "M12", 1, out, backend="local", workers=1, progress=False)
