@@ -149,7 +149,7 @@ class GraspSynthesizer:
                                                        hp, hull_n, gen, rng, stats)
             if not accepted:
                 break
-            optimised, q, T = self._optimise(accepted, topo, geo, obj, stats)
+            optimised, q, T, parts = self._optimise(accepted, topo, geo, obj, stats)
             order = list(range(len(optimised)))
             if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance or opt.rank_by_closing_balance:
                 # the most stable first (stability.py)
@@ -164,7 +164,10 @@ class GraspSynthesizer:
                 stats.final_passed += g.checks.final_check
                 if (g.checks.final_check or not opt.final_check) and len(found) + len(kept) < num:
                     kept.append(i)
-            found += self._squeezed([optimised[i] for i in kept], q[kept], T[kept], geo, stats)
+            t = time.perf_counter()
+            chosen = [self._with_stability(optimised[i], parts[i], q[i], T[i], geo, obj) for i in kept]
+            stats.timings_s["recognition"] += time.perf_counter() - t
+            found += self._squeezed(chosen, q[kept], T[kept], geo, stats)
             if progress is not None:
                 progress(len(found), num)
         if not found:
@@ -275,8 +278,9 @@ class GraspSynthesizer:
 
     def _optimise(self, accepted, topo, geo, obj, stats) -> list[GraspRecord]:
         """Optimise the accepted candidates in one batch (every start; per candidate the start of
-        lowest energy is kept). Returns their records (final check filled in; squeezed joints
-        added by _squeezed to those kept), joints (B, D) and T_palm_objectcentred (B, 4, 4)."""
+        lowest energy is kept). Returns their records (final check filled in; the stability
+        figures by _with_stability and the squeezed joints by _squeezed, for those kept), joints
+        (B, D), T_palm_objectcentred (B, 4, 4) and each one's PartContacts."""
         hand, opt, dev = self.hand, self.options, self.device
         t = time.perf_counter()
         energy = GraspEnergy(self._hand_on_device, geo.on(dev), wrench=opt.wrench_energy,
@@ -314,7 +318,7 @@ class GraspSynthesizer:
         out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
                             row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
         stats.timings_s["recognition"] += time.perf_counter() - t
-        return out, q_best, T_best
+        return [r for r, _ in out], q_best, T_best, [parts for _, parts in out]
 
     def _squeezed(self, records: list[GraspRecord], q: torch.Tensor, T_po: torch.Tensor, geo, stats) -> list[GraspRecord]:
         """The kept records (joints q (K, D), T_po (K, 4, 4) T_palm_objectcentred) with their
@@ -328,24 +332,24 @@ class GraspSynthesizer:
         return [r.model_copy(update={"squeezed_joints": self.hand.model.joint_dict(qs.numpy())})
                 for r, qs in zip(records, q_squeeze)]
 
-    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, start, iterations, stats) -> GraspRecord:
+    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, start, iterations,
+                stats) -> tuple[GraspRecord, PartContacts]:
         """The final check of one optimised grasp (joints q (D,), T = T_palm_objectcentred (4, 4),
-        its energy terms (1,) each) and its record."""
+        its energy terms (1,) each): its record, and its PartContacts for _with_stability."""
         hand = self.hand
         T_b = T.double().numpy()  # T_palm_objectcentred after refinement
-        rec, pen, phys_pen, imbalance, closure, in_reach = self._recognise(q, T_b, geo, float(obj.extents.max()) / 2)
+        rec, pen, phys_pen, parts, in_reach = self._recognise(q, T_b, geo)
         T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
         approach = np.eye(4)
         approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
         engine_pen, engine_self = self._engine_overlaps(q.numpy(), T_b, geo)
-        balanced = self._probe.closing_balance(q.numpy(), T_b, geo, STABILITY_FRICTION_MU)
         wrong = topo.id not in rec.tied
         penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
         overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
         final_ok = not (wrong or penetrating or overlapping)
         if not final_ok:
             stats.refused(wrong, penetrating, overlapping)
-        return GraspRecord(
+        record = GraspRecord(
             requested_topology=topo.id,
             T_palm_objectfile=T_file.tolist(),
             joints=hand.model.joint_dict(q.numpy()),
@@ -367,11 +371,23 @@ class GraspSynthesizer:
             physics_penetration_mm=round(phys_pen * 1000, 3),
             engine_penetration_mm=round(engine_pen * 1000, 3),
             engine_self_overlap_mm=round(engine_self * 1000, 3),
-            contact_imbalance=round(imbalance, 4),
-            contact_closure=round(closure, 5),
+            contact_imbalance=round(parts.imbalance(), 4),
             fingers_in_reach=in_reach,
-            closing_balanced=balanced,
         )
+        if self.options.rank_by_closure or self.options.rank_by_closing_balance:  # the ranking reads them
+            record = self._with_stability(record, parts, q, T, geo, obj)
+        return record, parts
+
+    def _with_stability(self, record: GraspRecord, parts: PartContacts, q, T, geo, obj) -> GraspRecord:
+        """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and
+        closing_balanced (PyBullet's closing contacts can press in balance), for an optimised grasp
+        at joints q (D,), T = T_palm_objectcentred (4, 4). Computed for the grasps kept (a fifth of
+        those optimised, 3 % of synthesis time for all), or for every one when a ranking reads them."""
+        if record.contact_closure is not None:
+            return record
+        closure = parts.force_closure(float(obj.extents.max()) / 2)
+        balanced = self._probe.closing_balance(q.numpy(), T.double().numpy(), geo, STABILITY_FRICTION_MU)
+        return record.model_copy(update={"contact_closure": round(closure, 5), "closing_balanced": balanced})
 
     def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
         if self._probe is None:  # one PyBullet client per synthesiser, made on first use
@@ -402,19 +418,19 @@ class GraspSynthesizer:
             opt.step(torch.autograd.grad(loss, [qs]))
         return hand.model.clamp(qs.detach())
 
-    def _recognise(self, q, T_po, geo, radius_m: float):
+    def _recognise(self, q, T_po, geo):
         """Recognised topology (Hand.recognise, the one contact rule), deepest penetration
         (metres) into the mesh and into its convex parts (what PyBullet collides with), the
-        contact imbalance, the per-finger force-closure quality and the fingers within the
+        per-part contacts (PartContacts: imbalance, force closure) and the fingers within the
         closing's reach (synthesis/stability.py) of a final grasp at joints q (D,), T_po =
-        T_palm_objectcentred; radius_m (half the object's largest extent) scales the torques."""
+        T_palm_objectcentred."""
         Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition, penetration, imbalance share it
         touching = self.hand.contacts(Ho, geo)
         rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
         sdf, grad = geo.signed_distance_and_gradient(Ho)
         parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
-        return (rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), parts.imbalance(),
-                parts.force_closure(radius_m), fingers_in_reach(self.hand.handprint.zone, sdf))
+        return (rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), parts,
+                fingers_in_reach(self.hand.handprint.zone, sdf))
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,
