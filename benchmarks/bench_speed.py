@@ -96,10 +96,10 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    devices = sorted({r.get("device", "cpu") for r in rows})
+    devices = sorted({r["device"] for r in rows})
     for name, topology, group in CASES:
         for device in devices:
-            mine = [r for r in rows if r["object"] == name and r["topology"] == topology and r.get("device", "cpu") == device]
+            mine = [r for r in rows if r["object"] == name and r["topology"] == topology and r["device"] == device]
             label = f"{topology} {name} ({group})" + (f", {device}" if len(devices) > 1 else "")
             ax.plot([r["num"] for r in mine], [r["s_per_found_grasp"] for r in mine], "o-" if device == "cpu" else "s--",
                     label=label)

@@ -33,3 +33,17 @@ def _selected(config) -> list[str]:
 def pytest_generate_tests(metafunc):
     if "embodiment_name" in metafunc.fixturenames:
         metafunc.parametrize("embodiment_name", _selected(metafunc.config), scope="session")
+
+
+@pytest.fixture(scope="module")
+def ball(tmp_path_factory):
+    """A 3 cm icosphere and its ObjectGeometry (a coarse 40^3 grid, uncached): (GraspObject, ObjectGeometry)."""
+    import trimesh
+
+    from cotograsp_sdk.objects.geometry import ObjectGeometry
+    from cotograsp_sdk.objects.loading import load_object
+
+    path = tmp_path_factory.mktemp("ball") / "ball.stl"
+    trimesh.creation.icosphere(subdivisions=4, radius=0.03).export(path)
+    obj = load_object(path)
+    return obj, ObjectGeometry(obj, resolution=40, use_cache=False)

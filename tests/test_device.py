@@ -9,26 +9,15 @@ from collections import namedtuple
 
 import pytest
 import torch
-import trimesh
 
 from cotograsp_sdk.device import on_device, torch_device
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.hand import load_hand
-from cotograsp_sdk.objects.geometry import ObjectGeometry
-from cotograsp_sdk.objects.loading import load_object
 from cotograsp_sdk.options import validated
 from cotograsp_sdk.synthesis.energy import ContactTargets, GraspEnergy
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 
 CUDA = torch.cuda.is_available()
-
-
-@pytest.fixture(scope="module")
-def ball(tmp_path_factory):
-    path = tmp_path_factory.mktemp("ball") / "ball.stl"
-    trimesh.creation.icosphere(subdivisions=4, radius=0.03).export(path)
-    obj = load_object(path)
-    return obj, ObjectGeometry(obj, resolution=40, use_cache=False)
 
 
 @pytest.mark.parametrize("name", ["gpu", "cuda0", "CUDA", "cuda:", "", "cpu:0"])

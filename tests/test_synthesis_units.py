@@ -137,14 +137,6 @@ def test_barycentres_far_from_the_object_are_dropped():
     assert list(pts) == [10] and np.allclose(normals[10], [-1, 0, 0])
 
 
-@pytest.fixture(scope="module")
-def ball(tmp_path_factory):
-    path = tmp_path_factory.mktemp("ball") / "ball.stl"
-    trimesh.creation.icosphere(subdivisions=4, radius=0.03).export(path)
-    obj = load_object(path)
-    return obj, ObjectGeometry(obj, resolution=40, use_cache=False)
-
-
 def test_a_sub_workspace_is_drawn_once_and_then_read_from_the_cache(monkeypatch, tmp_path):
     """A topology's collision-free configurations are drawn once per hand (seconds) and cached;
     a second sampler, in a fresh process as far as it knows, reads them and gets the same

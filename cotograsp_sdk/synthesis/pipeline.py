@@ -381,8 +381,9 @@ class GraspSynthesizer:
     def _with_stability(self, record: GraspRecord, parts: PartContacts, q, T, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and
         closing_balanced (PyBullet's closing contacts can press in balance), for an optimised grasp
-        at joints q (D,), T = T_palm_objectcentred (4, 4). Computed for the grasps kept (a fifth of
-        those optimised, 3 % of synthesis time for all), or for every one when a ranking reads them."""
+        at joints q (D,), T = T_palm_objectcentred (4, 4). Computed for the grasps kept (six are
+        optimised per grasp wanted; for all of them it was 3 % of synthesis time), or for every one when a
+        ranking reads them."""
         if record.contact_closure is not None:
             return record
         closure = parts.force_closure(float(obj.extents.max()) / 2)
