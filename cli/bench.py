@@ -8,7 +8,7 @@ from pathlib import Path
 
 from cotograsp_sdk.errors import EXIT_UNITS_FAILED, CotoError
 from cotograsp_sdk.synthesis.options import ABLATIONS
-from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag, print_json
+from cotograsp_cli.common import COMMAND_HELP, add_device_flag, checked_device, add_json_flag, add_protocol_flag, print_json
 
 #: Both presets: `strict` is the headline, `cotograsp` compares with the paper.
 DEFAULT_PROTOCOLS = "strict,cotograsp"
@@ -34,6 +34,7 @@ def register(sub) -> None:
     p.add_argument("--retries", type=int, default=DEFAULT_RETRIES, help=f"retries of a crashed or timed-out cell (default: {DEFAULT_RETRIES})")
     p.add_argument("--cell-timeout", type=float, default=DEFAULT_UNIT_TIMEOUT_S,
                    help=f"seconds per cell (default: {DEFAULT_UNIT_TIMEOUT_S:.0f})")
+    add_device_flag(p)
     p.add_argument("--compare", nargs=2, metavar=("A", "B"), help="print two runs (folders or results.json) side by side")
     add_json_flag(p)
     p.set_defaults(func=cmd_bench)
@@ -94,11 +95,12 @@ def cmd_bench(args) -> int:
     hands = get_registry().names() if args.hand == "all" else [h.strip() for h in args.hand.split(",")]
     for h in hands:
         get_registry().get(h)
+    checked_device(args.device)  # a GPU asked for must exist before any cell runs
     weights = _checked_weights(args.weights, hands)
     protocols = args.protocol  # a tuple (common._protocol_list), the default included
     res = run(hands, args.objects, args.limit, args.topologies, args.per, protocols, Path(args.out), args.resume,
               args.ablation, args.seed, args.workers, retries=args.retries, timeout_s=args.cell_timeout,
-              weights=weights)
+              weights=weights, device=args.device)
     if args.json:
         print_json(res)
     else:

@@ -69,6 +69,26 @@ def _protocol_list(text: str) -> tuple[str, ...]:
     return names
 
 
+def add_device_flag(p) -> None:
+    """`--device`: where synthesis runs; default and help from SynthesisOptions.device."""
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+
+    p.add_argument("--device", default=option_default(SynthesisOptions, "device"),
+                   help=option_help(SynthesisOptions, "device"))
+
+
+def checked_device(name: str) -> str:
+    """`name` when it is a valid SynthesisOptions.device that this machine has, else a CotoError
+    naming --device and what would be valid: checked before anything loads or runs."""
+    from cotograsp_sdk.device import torch_device
+    from cotograsp_sdk.options import validated
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+
+    validated(SynthesisOptions, {"device": name}, flag=lambda f: "--" + f)
+    torch_device(name)
+    return name
+
+
 def option_help(model, field: str) -> str:
     """A model field's description and default, for a flag's help text."""
     info = model.model_fields[field]

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from cotograsp_sdk.errors import EXIT_UNITS_FAILED, CotoError
-from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag, print_json
+from cotograsp_cli.common import COMMAND_HELP, add_device_flag, checked_device, add_json_flag, add_protocol_flag, print_json
 
 
 def register(sub) -> None:
@@ -26,6 +26,7 @@ def register(sub) -> None:
     p.add_argument("--retries", type=int, default=DEFAULT_RETRIES, help=f"retries of a crashed or timed-out task (default: {DEFAULT_RETRIES})")
     p.add_argument("--task-timeout", type=float, default=DEFAULT_UNIT_TIMEOUT_S,
                    help=f"seconds per task (default: {DEFAULT_UNIT_TIMEOUT_S:.0f})")
+    add_device_flag(p)
     p.add_argument("--seed", type=int, default=0, help="random seed, >= 0 (default: 0)")
     add_json_flag(p)
     p.set_defaults(func=cmd_dataset)
@@ -38,8 +39,10 @@ def cmd_dataset(args) -> int:
         raise CotoError(f"--limit must be at least 1, got {args.limit}")
     if args.seed < 0:
         raise CotoError(f"--seed must be >= 0, got {args.seed}")
+    checked_device(args.device)  # a GPU asked for must exist before any task runs
     s = run_dataset(args.hand, args.objects, args.topologies, args.per, Path(args.out), args.protocol, args.backend,
-                    args.address, args.workers, args.seed, args.limit, args.retries, args.task_timeout)
+                    args.address, args.workers, args.seed, args.limit, args.retries, args.task_timeout,
+                    device=args.device)
     if args.json:
         print_json({**s, "manifest": str(Path(args.out) / "manifest.json")})
     else:

@@ -9,7 +9,7 @@ from pathlib import Path
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.synthesis.options import SynthesisOptions
-from cotograsp_cli.common import COMMAND_HELP, add_json_flag, add_protocol_flag, option_default, option_help, print_json
+from cotograsp_cli.common import COMMAND_HELP, add_device_flag, add_json_flag, add_protocol_flag, option_default, option_help, print_json
 
 #: --num above this shows a progress bar (a handful of grasps finish before one would help).
 PROGRESS_BAR_FROM = 4
@@ -54,8 +54,7 @@ def register(sub) -> None:
         p.add_argument("--" + field.replace("_", "-"), type=int, default=option_default(SynthesisOptions, field),
                        help=option_help(SynthesisOptions, field))
     p.add_argument("--weights", help="network checkpoint (default: as --network says)")
-    p.add_argument("--device", default=option_default(SynthesisOptions, "device"),
-                   help=option_help(SynthesisOptions, "device"))
+    add_device_flag(p)
     add_json_flag(p)
     p.set_defaults(func=cmd_grasp)
 

@@ -44,7 +44,8 @@ def test_backend_runs_resumes_and_loads(backend, objects_dir, tmp_path):
     s = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert s["tasks"] == 3 and s["done"] == 3 and s["failed"] == 0 and s["ran_now"] == 3
     m = _check(out, 3)
-    assert m["last_run"]["backend"] == backend
+    assert m["last_run"]["backend"] == backend and m["last_run"]["device"] == "cpu"
+    assert {json.loads(f.read_text())["synthesis"]["device"] for f in (out / "units").rglob("*.json")} == {"cpu"}
     again = run_dataset("allegro", str(objects_dir), "M3", 1, out, protocol="cotograsp", backend=backend, workers=2, progress=False)
     assert again["ran_now"] == 0  # finished tasks are skipped
     (out / "units" / "allegro" / "ball" / "M3.json").write_text("{}")  # a corrupted file fails its checksum: redone

@@ -45,6 +45,41 @@ def test_coto_grasp_refuses_a_missing_gpu_before_loading_anything(tmp_path):
         assert run.returncode != 0 and "sees no CUDA GPU" in run.stderr and not out.exists()
 
 
+@pytest.mark.parametrize("command", [["bench", "--hand", "allegro", "--objects", "dev", "--limit", "1"],
+                                     ["dataset", "--hand", "allegro", "--objects", "dev", "--limit", "1"]])
+def test_bench_and_dataset_refuse_a_bad_or_missing_device_before_any_cell_runs(command, tmp_path):
+    out = tmp_path / "run"
+    base = [sys.executable, "-m", "cotograsp_cli.main", *command, "--topologies", "M3", "--per", "1", "--out", str(out)]
+    run = subprocess.run([*base, "--device", "tpu"], capture_output=True, text=True)
+    assert run.returncode == 1 and "--device: 'tpu' is not valid" in run.stderr and not out.exists()
+    if not CUDA:
+        run = subprocess.run([*base, "--device", "cuda"], capture_output=True, text=True)
+        assert run.returncode == 1 and "--device cuda: this torch build sees no CUDA GPU" in run.stderr
+        assert not out.exists()
+
+
+def test_ray_workers_are_given_a_share_of_the_gpus_and_cuda_n_is_refused(tmp_path):
+    """An actor that asks Ray for no GPU sees none (Ray empties its CUDA_VISIBLE_DEVICES), so
+    --device cuda asks each for an even share; a cuda:N index would not name its GPU there."""
+    from cotograsp_sdk.engine.runner import _ray_gpu_share, run_units
+
+    class Cluster:
+        def __init__(self, gpus):
+            self.gpus = gpus
+
+        def cluster_resources(self):
+            return {"CPU": 16.0, **({"GPU": float(self.gpus)} if self.gpus else {})}
+
+    assert _ray_gpu_share(Cluster(1), 4, "cpu") == 0.0
+    assert _ray_gpu_share(Cluster(1), 4, "cuda") == 0.25
+    assert _ray_gpu_share(Cluster(8), 4, "cuda") == 1.0
+    with pytest.raises(CotoError, match=r"--device cuda: the Ray cluster has no GPU; use --device cpu"):
+        _ray_gpu_share(Cluster(0), 2, "cuda")
+    with pytest.raises(CotoError, match=r"--device cuda:1: with --backend ray name --device cuda"):
+        run_units([], tmp_path / "r", "dataset", {}, backend="ray", device="cuda:1")
+    assert not (tmp_path / "r").exists()
+
+
 def test_on_device_copies_tensors_in_attributes_and_containers_and_leaves_the_original():
     Pair = namedtuple("Pair", "a b")
 

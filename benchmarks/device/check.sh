@@ -6,7 +6,8 @@
 #
 # Installs the carried wheels and this project (no network there), then: the device tests
 # (tests/test_device.py, whose GPU test runs only there), the network and optimiser timed on
-# cpu and cuda on the same inputs (bench_device.py), and one `coto grasp --device cuda`.
+# cpu and cuda on the same inputs (bench_device.py), one `coto grasp --device cuda` and a small
+# `coto bench --device cuda` (2 workers on the one GPU; its results.json says device_now).
 # Everything it writes lands in $OUT, which comes back.
 set -uo pipefail
 OUT=${OUT:-/tmp/device-out}
@@ -24,3 +25,5 @@ python3 -m pytest -q -p no:cacheprovider "$OLDPWD/tests/test_device.py" 2>&1 | t
 (cd "$OLDPWD/benchmarks" && python3 bench_device.py --devices cpu,cuda --out "$OUT/device.json") 2>&1 | tee "$OUT/bench_device.log"
 python3 -m cotograsp_cli.main grasp --hand allegro --topology M3 --num 4 --device cuda --protocol strict \
   --out "$OUT/grasp_cuda.json" 2>&1 | tee "$OUT/grasp_cuda.log"
+python3 -m cotograsp_cli.main bench --hand allegro --objects dev --limit 2 --topologies M3,M12,M21 --per 2 \
+  --protocol strict --workers 2 --device cuda --out "$OUT/bench_cuda" 2>&1 | tail -n 20 | tee "$OUT/bench_cuda.log"

@@ -53,15 +53,16 @@ def plan(hands: list[str], objects: str, limit: int | None, topologies: str, per
 def run(hands: list[str], objects: str, limit: int | None, topologies: str, per: int, protocols: tuple[str, ...],
         out: Path, resume: bool, ablation: str = "none", seed: int = 0, workers: int | None = None,
         progress: bool = True, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S,
-        weights: str | None = None) -> dict:
-    """weights: the network checkpoint of every cell (a path, or "universal"; None: each hand's own)."""
+        weights: str | None = None, device: str = "cpu") -> dict:
+    """weights: the network checkpoint of every cell (a path, or "universal"; None: each hand's own).
+    device: where the cells' synthesis runs (SynthesisOptions.device; PyBullet stays on the CPU)."""
     units = plan(hands, objects, limit, topologies, per, protocols, ablation, seed, weights)
     params = {"hands": hands, "objects": objects, "limit": limit, "topologies": topologies, "per": per,
               "protocols": list(protocols), "ablation": ablation, "seed": seed}
     if weights is not None:  # only then: runs made before --weights existed still resume
         params["weights"] = weights
     run_summary = run_units(units, out, "bench", params, workers=workers, retries=retries, timeout_s=timeout_s,
-                            resume=resume, progress=progress, describe="bench")
+                            resume=resume, progress=progress, describe="bench", device=device)
     results = read_results(out, units)
     cells = [cell_from_result(r, f"{out}/{r['unit']['hand']}/{r['unit']['object_name']}/{r['unit']['topology']}")
              for r in results if r["status"] != OBJECT_FAILED]
@@ -80,7 +81,7 @@ def run(hands: list[str], objects: str, limit: int | None, topologies: str, per:
         "sdk_version": __version__, "objects_spec": objects, "limit": limit, "topologies": topologies, "per": per,
         "protocols": list(protocols), "ablation": ablation, "weights": weights, "seed": seed, "cells": len(units),
         "cells_run_now": run_summary.ran_now, "cells_failed": run_summary.failed,
-        "wall_s_now": round(run_summary.wall_s, 1), "workers": workers or os.cpu_count(),
+        "wall_s_now": round(run_summary.wall_s, 1), "workers": workers or os.cpu_count(), "device_now": device,
         "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                  cwd=Path(__file__).parent).stdout.strip() or "unknown",
         "machine": f"{platform.platform()}, {os.cpu_count()} cores",

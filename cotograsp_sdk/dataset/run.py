@@ -38,13 +38,14 @@ def plan_units(hand: str, objects: str, topologies: str, per: int, protocol: str
 def run_dataset(hand: str, objects: str, topologies: str, per: int, out: Path, protocol: str | None = None,
                 backend: str = "local", address: str | None = None, workers: int | None = None, seed: int = 0,
                 limit: int | None = None, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S,
-                progress: bool = True) -> dict:
+                progress: bool = True, device: str = "cpu") -> dict:
+    """device: where synthesis runs (SynthesisOptions.device); each grasp's options record it."""
     units = plan_units(hand, objects, topologies, per, protocol, seed, limit)
     params = {"hand": hand, "objects": objects, "limit": limit, "topologies": topologies, "per": per,
               "protocol": protocol, "seed": seed}
     s: RunSummary = run_units(units, out, "dataset", params, backend=backend, workers=workers, retries=retries,
                               timeout_s=timeout_s, resume=True, address=address, progress=progress,
-                              describe=f"dataset {hand}")
+                              describe=f"dataset {hand}", device=device)
     entries = [s.manifest.entry(u) for u in units]
     finished = [e for e in entries if e["status"] in ("done", "object_failed")]
     return {"tasks": s.units, "done": s.finished, "failed": s.failed,

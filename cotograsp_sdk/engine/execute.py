@@ -33,9 +33,12 @@ def _timeout(signum, frame):
 
 
 class UnitExecutor:
-    """Per-worker state. `run` executes units of any hand, ablation and protocol mix."""
+    """Per-worker state. `run` executes units of any hand, ablation and protocol mix.
+    device: where every synthesiser's network and optimiser run (SynthesisOptions.device); a
+    setting of the worker, not of the unit, so a run resumes on another device."""
 
-    def __init__(self):
+    def __init__(self, device: str = "cpu"):
+        self.device = device
         self._hands: dict = {}
         self._synths: dict = {}
         self._sims: dict = {}
@@ -54,7 +57,8 @@ class UnitExecutor:
 
         key = (unit.hand, unit.ablation, unit.weights)
         if key not in self._synths:
-            self._synths[key] = GraspSynthesizer(self.hand(unit.hand), unit.weights, ablation_options(unit.ablation))
+            options = ablation_options(unit.ablation).model_copy(update={"device": self.device})
+            self._synths[key] = GraspSynthesizer(self.hand(unit.hand), unit.weights, options)
         return self._synths[key]
 
     def simulator(self, hand_name: str):
@@ -107,7 +111,8 @@ class UnitExecutor:
             grasps, stats, error = [], err.stats, str(err)
         except CotoError as err:  # e.g. an object too large for this hand: a valid, empty result
             grasps, stats, error = [], None, str(err)
-        record["synthesis"] = {"found": len(grasps), "error": error, "stats": stats.to_dict() if stats else None}
+        record["synthesis"] = {"found": len(grasps), "error": error, "stats": stats.to_dict() if stats else None,
+                               "device": synth.options.device}
         if unit.protocols:
             sim = self.simulator(unit.hand)
             for g in grasps:

@@ -44,7 +44,10 @@ class RunSummary:
 
 def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend: str = "local",
               workers: int | None = None, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S,
-              resume: bool = True, address: str | None = None, progress: bool = True, describe: str = "") -> RunSummary:
+              resume: bool = True, address: str | None = None, progress: bool = True, describe: str = "",
+              device: str = "cpu") -> RunSummary:
+    """device: where each worker's synthesis runs (cpu, cuda, cuda:N; SynthesisOptions.device).
+    Not a run parameter: a run started on one device resumes on another."""
     from tqdm import tqdm
 
     if backend not in BACKENDS:
@@ -55,6 +58,9 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
         raise CotoError(f"unit timeout must be a finite positive number of seconds, got {timeout_s}")
     if workers is not None and workers < 1:
         raise CotoError(f"workers must be at least 1, got {workers}")
+    if backend == "ray" and device.startswith("cuda:"):
+        raise CotoError(f"--device {device}: with --backend ray name --device cuda; Ray gives each worker its "
+                        "share of a GPU, which it sees as cuda:0")
     output_folder(out)
     manifest = Manifest(out, kind, params, units)
     todo = [u for u in units if not manifest.is_finished(u)]
@@ -90,9 +96,9 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
 
     try:
         if backend == "local":
-            _local(todo, out, workers, timeout_s, manifest, finished)
+            _local(todo, out, workers, timeout_s, manifest, finished, device)
         else:
-            _ray(todo, out, workers, timeout_s, manifest, finished, address)
+            _ray(todo, out, workers, timeout_s, manifest, finished, address, device)
     except KeyboardInterrupt:
         for u in todo:
             if manifest.entry(u)["status"] in ("running", "retrying"):
@@ -104,7 +110,8 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
     bar.close()
     elapsed = time.perf_counter() - t0
     manifest.data["interrupted"] = False
-    manifest.data["last_run"] = {"backend": backend, "workers": workers, "units_run": len(todo), "wall_s": round(elapsed, 2),
+    manifest.data["last_run"] = {"backend": backend, "workers": workers, "device": device, "units_run": len(todo),
+                                 "wall_s": round(elapsed, 2),
                                  "grasps": grasps_now, "grasps_per_s": round(grasps_now / max(elapsed, 1e-9), 4)}
     manifest.save()
     counts = manifest.counts()
@@ -116,7 +123,7 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
 _EXECUTOR: UnitExecutor | None = None
 
 
-def _init_local_worker(threads: int, parent: int) -> None:
+def _init_local_worker(threads: int, parent: int, device: str) -> None:
     global _EXECUTOR
     import torch
 
@@ -125,17 +132,17 @@ def _init_local_worker(threads: int, parent: int) -> None:
     die_with_parent(parent)  # the pid it was started by: it may have died while this worker imported
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is handled by the parent
     torch.set_num_threads(threads)  # one core's share per worker: no oversubscription
-    _EXECUTOR = UnitExecutor()
+    _EXECUTOR = UnitExecutor(device)
 
 
 def _run_local(unit: WorkUnit, out: str, timeout_s: float) -> dict:
     return _EXECUTOR.run(unit, out, timeout_s)
 
 
-def _local(todo, out, workers, timeout_s, manifest, finished) -> None:
+def _local(todo, out, workers, timeout_s, manifest, finished, device) -> None:
     pending = list(todo)
     threads = max(1, (os.cpu_count() or 1) // workers)
-    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_local_worker, initargs=(threads, os.getpid()))
+    pool = ProcessPoolExecutor(workers, mp_context=SPAWN, initializer=_init_local_worker, initargs=(threads, os.getpid(), device))
     try:
         running = {}
         while pending or running:
@@ -166,7 +173,7 @@ def _local(todo, out, workers, timeout_s, manifest, finished) -> None:
 class _RayWorker:
     """A Ray actor with its own UnitExecutor (hands, networks, simulators loaded once)."""
 
-    def __init__(self, driver_pid: int | None):
+    def __init__(self, driver_pid: int | None, device: str):
         import torch
 
         from cotograsp_sdk.engine.lifecycle import die_with_process
@@ -174,13 +181,13 @@ class _RayWorker:
         if driver_pid is not None:
             die_with_process(driver_pid)
         torch.set_num_threads(1)  # one CPU per actor (num_cpus=1)
-        self.executor = UnitExecutor()
+        self.executor = UnitExecutor(device)
 
     def run(self, unit: WorkUnit, out: str, timeout_s: float) -> dict:
         return self.executor.run(unit, out, timeout_s)
 
 
-def _ray(todo, out, workers, timeout_s, manifest, finished, address) -> None:
+def _ray(todo, out, workers, timeout_s, manifest, finished, address, device) -> None:
     try:
         import ray
     except ImportError:
@@ -189,9 +196,15 @@ def _ray(todo, out, workers, timeout_s, manifest, finished, address) -> None:
     if started_here:
         ray.init(address=address, num_cpus=None if address else workers, include_dashboard=False,
                  log_to_driver=False, ignore_reinit_error=True)
-    Worker = ray.remote(num_cpus=1)(_RayWorker)
+    try:
+        gpu_share = _ray_gpu_share(ray, workers, device)
+    except CotoError:
+        if started_here:
+            ray.shutdown()
+        raise
+    Worker = ray.remote(num_cpus=1, num_gpus=gpu_share)(_RayWorker)
     driver = None if address else os.getpid()  # a local cluster: actors share this machine
-    idle = [Worker.remote(driver) for _ in range(workers)]
+    idle = [Worker.remote(driver, device) for _ in range(workers)]
     every = list(idle)
     pending = list(todo)
     running = {}  # ref -> (unit, actor)
@@ -214,7 +227,7 @@ def _ray(todo, out, workers, timeout_s, manifest, finished, address) -> None:
                         ray.kill(a)
                     except Exception:  # noqa: BLE001
                         pass
-                    fresh = Worker.remote(driver)
+                    fresh = Worker.remote(driver, device)
                     every.append(fresh)
                     idle.append(fresh)
                 if again:
@@ -227,3 +240,15 @@ def _ray(todo, out, workers, timeout_s, manifest, finished, address) -> None:
                 pass
         if started_here:
             ray.shutdown()
+
+
+def _ray_gpu_share(ray, workers: int, device: str) -> float:
+    """The GPU fraction each actor asks Ray for: 0 on the CPU; with --device cuda the cluster's
+    GPUs shared evenly among the actors (at most one each). An actor that asks for none is
+    given no GPU at all (Ray empties its CUDA_VISIBLE_DEVICES)."""
+    if device == "cpu":
+        return 0.0
+    gpus = ray.cluster_resources().get("GPU", 0)
+    if gpus <= 0:
+        raise CotoError(f"--device {device}: the Ray cluster has no GPU; use --device cpu")
+    return min(1.0, gpus / workers)
