@@ -5,14 +5,15 @@
 #
 #   bash benchmarks/device/prepare.sh      # here, once: about 30 MB; needs PyPI and Python 3.12
 #
-# Python-3.12 wheels of the missing dependencies (pip download), and pybullet, which PyPI has
-# only as source for 3.12: built here once (20-40 min on 2 cores; kept in $PYBULLET_WHEELS
-# between sessions), its library stripped of debug symbols (134 MB -> 8 MB) and unpacked with
-# the pybullet_data files the dev objects of the check need, into .whl/site/.
+# Python-3.12 wheels of the missing dependencies (pip download), and the two that PyPI has only
+# as source for 3.12 at the versions this venv runs, pybullet and fpsample: built here once
+# (pybullet 20-40 min on 2 cores; kept in $BUILT_WHEELS between sessions). pybullet's library is
+# stripped of debug symbols (134 MB -> 8 MB) and unpacked with the pybullet_data files the dev
+# objects of the check need, into .whl/site/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 PY312=${PY312:-$(command -v python3.12 || echo /root/.pyenv/versions/3.12.1/bin/python)}
-PYBULLET_WHEELS=${PYBULLET_WHEELS:-/work/wheels312}
+BUILT_WHEELS=${BUILT_WHEELS:-/work/wheels312}
 PIP=(.venv/bin/python -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp
      --platform manylinux_2_28_x86_64 --platform manylinux_2_27_x86_64 --platform manylinux_2_24_x86_64
      --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 -d .whl)
@@ -20,16 +21,19 @@ grep -qx '/.whl/' .git/info/exclude 2>/dev/null || echo '/.whl/' >> .git/info/ex
 rm -rf .whl && mkdir -p .whl/site
 # The versions this project's venv runs (pydantic and pydantic_core must match each other).
 for pkg in pydantic pydantic_core annotated_types typing_inspection trimesh rtree manifold3d yourdfpy \
-           pytorch_kinematics arm_pytorch_utilities pytorch_seed fast_simplification fpsample libigl vhacdx; do
+           pytorch_kinematics arm_pytorch_utilities pytorch_seed fast_simplification libigl vhacdx; do
   version=$(.venv/bin/python -m pip show "$pkg" 2>/dev/null | sed -n 's/^Version: //p')
   "${PIP[@]}" "$pkg${version:+==$version}"
 done
-if ! ls "$PYBULLET_WHEELS"/pybullet-*-cp312-*.whl >/dev/null 2>&1; then
-  mkdir -p "$PYBULLET_WHEELS"
-  "$PY312" -m pip wheel --no-deps -w "$PYBULLET_WHEELS" pybullet==3.2.7
-fi
+mkdir -p "$BUILT_WHEELS"
+for pkg in pybullet fpsample; do
+  version=$(.venv/bin/python -m pip show "$pkg" | sed -n 's/^Version: //p')
+  ls "$BUILT_WHEELS/$pkg-$version"-cp312-*.whl >/dev/null 2>&1 ||
+    "$PY312" -m pip wheel -q --no-deps -w "$BUILT_WHEELS" "$pkg==$version"
+done
+cp "$BUILT_WHEELS"/fpsample-*-cp312-*.whl .whl/
 tmp=$(mktemp -d)
-unzip -q "$PYBULLET_WHEELS"/pybullet-*-cp312-*.whl -d "$tmp"
+unzip -q "$BUILT_WHEELS"/pybullet-*-cp312-*.whl -d "$tmp"
 strip -o .whl/site/"$(basename "$tmp"/pybullet.cpython-312-*.so)" "$tmp"/pybullet.cpython-312-*.so
 data="$tmp/pybullet_data"
 mkdir -p .whl/site/pybullet_data/random_urdfs
