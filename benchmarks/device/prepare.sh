@@ -14,11 +14,13 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 # A Python 3.12 that runs (pyenv's python3.12 shim is found on PATH but refuses to run when 3.12
 # is not pyenv's global version).
+python312=""
 for candidate in "${PY312:-}" python3.12 /root/.pyenv/versions/3.12.1/bin/python; do
   [ -n "$candidate" ] && "$candidate" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null &&
-    PY312=$candidate && break
+    python312=$candidate && break
 done
-[ -n "${PY312:-}" ] || { echo "prepare.sh: no Python 3.12 found; set PY312" >&2; exit 1; }
+[ -n "$python312" ] || { echo "prepare.sh: no Python 3.12 runs here (tried \$PY312, python3.12, pyenv 3.12.1)" >&2; exit 1; }
+PY312=$python312
 BUILT_WHEELS=${BUILT_WHEELS:-/work/wheels312}
 PIP=(.venv/bin/python -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp
      --platform manylinux_2_28_x86_64 --platform manylinux_2_27_x86_64 --platform manylinux_2_24_x86_64
