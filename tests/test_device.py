@@ -58,7 +58,7 @@ def test_bench_and_dataset_refuse_a_bad_or_missing_device_before_any_cell_runs(c
         assert not out.exists()
 
 
-def test_ray_workers_are_given_a_share_of_the_gpus_and_cuda_n_is_refused(tmp_path):
+def test_run_units_refuses_a_bad_device_and_gives_ray_workers_a_share_of_the_gpus(tmp_path):
     """An actor that asks Ray for no GPU sees none (Ray empties its CUDA_VISIBLE_DEVICES), so
     --device cuda asks each for an even share; a cuda:N index would not name its GPU there."""
     from cotograsp_sdk.engine.runner import _ray_gpu_share, run_units
@@ -75,6 +75,8 @@ def test_ray_workers_are_given_a_share_of_the_gpus_and_cuda_n_is_refused(tmp_pat
     assert _ray_gpu_share(Cluster(8), 4, "cuda") == 1.0
     with pytest.raises(CotoError, match=r"--device cuda: the Ray cluster has no GPU; use --device cpu"):
         _ray_gpu_share(Cluster(0), 2, "cuda")
+    with pytest.raises(CotoError, match=r"--device must be cpu, cuda or cuda:N, got 'tpu'"):
+        run_units([], tmp_path / "r", "dataset", {}, device="tpu")  # the Python API: refused before any unit
     with pytest.raises(CotoError, match=r"--device cuda:1: with --backend ray name --device cuda"):
         run_units([], tmp_path / "r", "dataset", {}, backend="ray", device="cuda:1")
     assert not (tmp_path / "r").exists()

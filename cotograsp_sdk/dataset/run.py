@@ -39,7 +39,8 @@ def run_dataset(hand: str, objects: str, topologies: str, per: int, out: Path, p
                 backend: str = "local", address: str | None = None, workers: int | None = None, seed: int = 0,
                 limit: int | None = None, retries: int = DEFAULT_RETRIES, timeout_s: float = DEFAULT_UNIT_TIMEOUT_S,
                 progress: bool = True, device: str = "cpu") -> dict:
-    """device: where synthesis runs (SynthesisOptions.device); each grasp's options record it."""
+    """device: where synthesis runs (SynthesisOptions.device); each unit file's `synthesis.device`
+    and the manifest's `last_run.device` record it."""
     units = plan_units(hand, objects, topologies, per, protocol, seed, limit)
     params = {"hand": hand, "objects": objects, "limit": limit, "topologies": topologies, "per": per,
               "protocol": protocol, "seed": seed}

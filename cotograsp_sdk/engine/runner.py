@@ -50,6 +50,8 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
     Not a run parameter: a run started on one device resumes on another."""
     from tqdm import tqdm
 
+    from cotograsp_sdk.device import torch_device  # imports torch: not at `coto --help`
+
     if backend not in BACKENDS:
         raise CotoError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
     if retries < 0:
@@ -61,6 +63,7 @@ def run_units(units: list[WorkUnit], out: Path, kind: str, params: dict, backend
     if backend == "ray" and device.startswith("cuda:"):
         raise CotoError(f"--device {device}: with --backend ray name --device cuda; Ray gives each worker its "
                         "share of a GPU, which it sees as cuda:0")
+    torch_device(device)  # cpu, cuda or cuda:N that this machine has: refused here, not in every unit
     output_folder(out)
     manifest = Manifest(out, kind, params, units)
     todo = [u for u in units if not manifest.is_finished(u)]
