@@ -34,14 +34,16 @@ for pkg in pydantic pydantic_core annotated_types typing_inspection trimesh rtre
   "${PIP[@]}" "$pkg${version:+==$version}"
 done
 mkdir -p "$BUILT_WHEELS"
+declare -A built  # package -> its wheel at the venv's version (older builds may lie beside it)
 for pkg in pybullet fpsample; do
   version=$(.venv/bin/python -m pip show "$pkg" | sed -n 's/^Version: //p')
   ls "$BUILT_WHEELS/$pkg-$version"-cp312-*.whl >/dev/null 2>&1 ||
     "$PY312" -m pip wheel -q --no-deps -w "$BUILT_WHEELS" "$pkg==$version"
+  built[$pkg]=$(ls "$BUILT_WHEELS/$pkg-$version"-cp312-*.whl)
 done
-cp "$BUILT_WHEELS"/fpsample-*-cp312-*.whl .whl/
+cp "${built[fpsample]}" .whl/
 tmp=$(mktemp -d)
-unzip -q "$BUILT_WHEELS"/pybullet-*-cp312-*.whl -d "$tmp"
+unzip -q "${built[pybullet]}" -d "$tmp"
 strip -o .whl/site/"$(basename "$tmp"/pybullet.cpython-312-*.so)" "$tmp"/pybullet.cpython-312-*.so
 data="$tmp/pybullet_data"
 mkdir -p .whl/site/pybullet_data/random_urdfs
