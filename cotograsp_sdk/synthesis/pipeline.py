@@ -35,7 +35,7 @@ from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_sdk.synthesis.pose_sampling import PoseSampler
 from cotograsp_sdk.synthesis.stability import STABILITY_FRICTION_MU, PartContacts, fingers_in_reach
 from cotograsp_sdk.synthesis.stable_targets import stable_targets
-from cotograsp_sdk.topology.recognition import observed_zones, recognise
+from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise
 from cotograsp_sdk.synthesis.stats import Stats
 from cotograsp_sdk.tolerances import (FINAL_MAX_PENETRATION_M, FINAL_MAX_SELF_OVERLAP_M, SQUEEZE_CONTACT_M,
                                       SQUEEZE_LEARNING_RATE_RAD, SQUEEZE_STEPS)
@@ -74,6 +74,26 @@ class SynthesisResult:
     def seconds_per_grasp(self) -> float:
         """Synthesis seconds (preprocessing excluded) per grasp found."""
         return sum(self.stats.timings_s.values()) / max(1, len(self.grasps))
+
+
+@dataclass
+class OptimisedCandidate:
+    """One optimised candidate before its final check: what ranking reads and its record needs."""
+
+    candidate: dict  # _checked_candidate's
+    q: torch.Tensor  # (D,) joints, radians
+    T: torch.Tensor  # (4, 4) T_palm_objectcentred after the pose refinement
+    terms: dict[str, torch.Tensor]  # its energy terms, (1,) each
+    energy_total: float
+    start: str  # the start it was optimised from
+    iterations: int
+    recognition: Recognition
+    penetration_m: float  # the deepest handprint point inside the mesh (SDF), metres
+    handprint: torch.Tensor  # (N, 3) the handprint, object centred frame, metres
+    parts: PartContacts
+    fingers_in_reach: int
+    contact_closure: float | None = None  # with rank_by_closure / rank_by_closing_balance (stability.py)
+    closing_balanced: bool | None = None
 
 
 class GraspSynthesizer:
@@ -149,25 +169,30 @@ class GraspSynthesizer:
                                                        hp, hull_n, gen, rng, stats)
             if not accepted:
                 break
-            optimised, q, T, parts = self._optimise(accepted, topo, geo, obj, stats)
+            optimised = self._optimise(accepted, topo, geo, obj, stats)
             order = list(range(len(optimised)))
             if opt.rank_by_closure or opt.rank_by_reach or opt.rank_by_balance or opt.rank_by_closing_balance:
                 # the most stable first (stability.py)
                 order.sort(key=lambda i: (not optimised[i].closing_balanced if opt.rank_by_closing_balance else False,
                                           (optimised[i].contact_closure <= 0) if opt.rank_by_closure else False,
                                           -optimised[i].fingers_in_reach if opt.rank_by_reach else 0,
-                                          optimised[i].contact_imbalance if opt.rank_by_balance else 0.0))
-            kept = []
-            for i in order:
-                g = optimised[i]
-                stats.final_checks += 1
-                stats.final_passed += g.checks.final_check
-                if (g.checks.final_check or not opt.final_check) and len(found) + len(kept) < num:
-                    kept.append(i)
+                                          optimised[i].parts.imbalance() if opt.rank_by_balance else 0.0))
+            # The final check in ranking order, until enough pass: the grasps kept are the
+            # first that pass, as when every candidate was checked (2-3 of the 6 per grasp
+            # are, where all six were).
             t = time.perf_counter()
-            chosen = [self._with_stability(optimised[i], parts[i], q[i], T[i], geo, obj) for i in kept]
+            chosen = []
+            for i in order:
+                if len(found) + len(chosen) >= num:
+                    break
+                record = self._final_record(optimised[i], topo, geo, obj, stats)
+                stats.final_checks += 1
+                stats.final_passed += record.checks.final_check
+                if record.checks.final_check or not opt.final_check:
+                    chosen.append((record, optimised[i]))
+            chosen = [(self._with_stability(r, c, geo, obj), c) for r, c in chosen]
             stats.timings_s["recognition"] += time.perf_counter() - t
-            found += self._squeezed(chosen, q[kept], T[kept], geo, stats)
+            found += self._squeezed([r for r, _ in chosen], [c for _, c in chosen], geo, stats)
             if progress is not None:
                 progress(len(found), num)
         if not found:
@@ -276,11 +301,10 @@ class GraspSynthesizer:
         N = np.stack(list(normals.values()))
         return contacts_in_force_closure(P, N, float(obj.extents.max()) / 2)
 
-    def _optimise(self, accepted, topo, geo, obj, stats) -> list[GraspRecord]:
+    def _optimise(self, accepted, topo, geo, obj, stats) -> list[OptimisedCandidate]:
         """Optimise the accepted candidates in one batch (every start; per candidate the start of
-        lowest energy is kept). Returns their records (final check filled in; the stability
-        figures by _with_stability and the squeezed joints by _squeezed, for those kept), joints
-        (B, D), T_palm_objectcentred (B, 4, 4) and each one's PartContacts."""
+        lowest energy is kept), each assessed for ranking (_assess); the final check and the
+        record come after (_final_record), for those ranking reaches."""
         hand, opt, dev = self.hand, self.options, self.device
         t = time.perf_counter()
         energy = GraspEnergy(self._hand_on_device, geo.on(dev), wrench=opt.wrench_energy,
@@ -310,92 +334,113 @@ class GraspSynthesizer:
         q, T_refined, terms = q.cpu(), T_refined.cpu(), {k: v.cpu() for k, v in terms.items()}  # one crossing
         total = energy.total(terms)  # (R,)
         # Per candidate its lowest-energy row (the first of equals, in row order).
-        pick = torch.stack([torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()] for b in range(B)])
-        q_best, T_best = q[pick], T_refined[pick]
-        best_terms = {k: v[pick] for k, v in terms.items()}
+        pick = [int(torch.nonzero(rows == b)[:, 0][total[rows == b].argmin()]) for b in range(B)]
         stats.timings_s["optimisation"] += time.perf_counter() - t
         t = time.perf_counter()
-        out = [self._record(a, topo, geo, obj, energy, q_best[b], T_best[b], {k: v[b:b + 1] for k, v in best_terms.items()},
-                            row_start[int(pick[b])], iters, stats) for b, a in enumerate(accepted)]
+        out = [self._assess(a, geo, obj, q[p], T_refined[p], {k: v[p:p + 1] for k, v in terms.items()},
+                            float(total[p]), row_start[p], iters) for a, p in zip(accepted, pick)]
         stats.timings_s["recognition"] += time.perf_counter() - t
-        return [r for r, _ in out], q_best, T_best, [parts for _, parts in out]
+        return out
 
-    def _squeezed(self, records: list[GraspRecord], q: torch.Tensor, T_po: torch.Tensor, geo, stats) -> list[GraspRecord]:
-        """The kept records (joints q (K, D), T_po (K, 4, 4) T_palm_objectcentred) with their
-        squeezed joints: computed for these only, not every optimised candidate (each row's
-        squeeze is the same alone as in any batch)."""
+    def _squeezed(self, records: list[GraspRecord], optimised: list[OptimisedCandidate], geo, stats) -> list[GraspRecord]:
+        """The kept records with their squeezed joints: computed for these only, not every
+        optimised candidate (each row's squeeze is the same alone as in any batch)."""
         if not records:
             return []
         t = time.perf_counter()
-        q_squeeze = self._squeeze(q.to(self.device), torch.linalg.inv(T_po).to(self.device), geo.on(self.device)).cpu()
+        q = torch.stack([c.q for c in optimised]).to(self.device)  # (K, D)
+        T_op = torch.linalg.inv(torch.stack([c.T for c in optimised])).to(self.device)  # (K, 4, 4)
+        q_squeeze = self._squeeze(q, T_op, geo.on(self.device)).cpu()
         stats.timings_s["optimisation"] += time.perf_counter() - t
         return [r.model_copy(update={"squeezed_joints": self.hand.model.joint_dict(qs.numpy())})
                 for r, qs in zip(records, q_squeeze)]
 
-    def _record(self, candidate, topo, geo, obj, energy, q, T, terms, start, iterations,
-                stats) -> tuple[GraspRecord, PartContacts]:
-        """The final check of one optimised grasp (joints q (D,), T = T_palm_objectcentred (4, 4),
-        its energy terms (1,) each): its record, and its PartContacts for _with_stability."""
+    def _assess(self, candidate, geo, obj, q, T, terms, energy_total, start, iterations) -> OptimisedCandidate:
+        """An optimised candidate (joints q (D,), T = T_palm_objectcentred (4, 4), its energy terms
+        (1,) each) with what ranking reads: the recognised topology, penetration of the mesh,
+        the per-part contacts and fingers in reach (one FK), and the stability figures when a
+        ranking reads them."""
+        Ho = self.hand.handprint_in_object(q, T.double().numpy())  # recognition, penetration, balance share it
+        touching = self.hand.contacts(Ho, geo)
+        rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
+        sdf, grad = geo.signed_distance_and_gradient(Ho)
+        parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
+        c = OptimisedCandidate(candidate, q, T, terms, energy_total, start, iterations, rec, float(torch.relu(-sdf).max()), Ho,
+                      parts, fingers_in_reach(self.hand.handprint.zone, sdf))
+        if self.options.rank_by_closure or self.options.rank_by_closing_balance:  # the ranking reads them
+            c.contact_closure, c.closing_balanced = self._stability(c, geo, obj)
+        return c
+
+    def _final_record(self, c: OptimisedCandidate, topo, geo, obj, stats) -> GraspRecord:
+        """The final check of one optimised candidate (the penetration tests PyBullet's shapes
+        need, for the candidates ranking reaches only) and its record."""
         hand = self.hand
-        T_b = T.double().numpy()  # T_palm_objectcentred after refinement
-        rec, pen, phys_pen, parts, in_reach = self._recognise(q, T_b, geo)
+        T_b = c.T.double().numpy()  # T_palm_objectcentred after refinement
+        phys_pen = float(geo.physics_penetration(c.handprint).max())
         T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
         approach = np.eye(4)
         approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
-        engine_pen, engine_self = self._engine_overlaps(q.numpy(), T_b, geo)
-        wrong = topo.id not in rec.tied
-        penetrating = max(pen, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
+        engine_pen, engine_self = self._engine_overlaps(c.q.numpy(), T_b, geo)
+        wrong = topo.id not in c.recognition.tied
+        penetrating = max(c.penetration_m, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
         overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
         final_ok = not (wrong or penetrating or overlapping)
         if not final_ok:
             stats.refused(wrong, penetrating, overlapping)
-        record = GraspRecord(
+        a = c.candidate
+        return GraspRecord(
             requested_topology=topo.id,
             T_palm_objectfile=T_file.tolist(),
-            joints=hand.model.joint_dict(q.numpy()),
+            joints=hand.model.joint_dict(c.q.numpy()),
             pregrasp_joints=hand.model.joint_dict(hand.model.pose("open").numpy()),
             # The palm backed off along its normal: objects appear shifted along +palm_direction.
             T_palm_objectfile_approach=(approach @ T_file).tolist(),
-            pose_refinement_m=float(np.linalg.norm(T_b[:3, 3] - candidate["T_palm_objectcentred"][:3, 3])),
-            energy={k: float(v[0]) for k, v in terms.items()},
-            energy_total=float(energy.total(terms)),
-            start=start,
-            optimiser_iterations=iterations,
-            checks=Checks(label_check=candidate["label_check"], force_closure=candidate["force_closure"],
-                          final_check=bool(final_ok)),
-            predicted_zones=candidate["predicted_zones"],
-            resamples=candidate["resamples"],
-            contacts_from=candidate["contacts_from"],
-            recognition=RecognitionRecord(**rec.to_dict()),
-            max_penetration_mm=round(pen * 1000, 3),
+            pose_refinement_m=float(np.linalg.norm(T_b[:3, 3] - a["T_palm_objectcentred"][:3, 3])),
+            energy={k: float(v[0]) for k, v in c.terms.items()},
+            energy_total=c.energy_total,
+            start=c.start,
+            optimiser_iterations=c.iterations,
+            checks=Checks(label_check=a["label_check"], force_closure=a["force_closure"], final_check=bool(final_ok)),
+            predicted_zones=a["predicted_zones"],
+            resamples=a["resamples"],
+            contacts_from=a["contacts_from"],
+            recognition=RecognitionRecord(**c.recognition.to_dict()),
+            max_penetration_mm=round(c.penetration_m * 1000, 3),
             physics_penetration_mm=round(phys_pen * 1000, 3),
             engine_penetration_mm=round(engine_pen * 1000, 3),
             engine_self_overlap_mm=round(engine_self * 1000, 3),
-            contact_imbalance=round(parts.imbalance(), 4),
-            fingers_in_reach=in_reach,
+            contact_imbalance=round(c.parts.imbalance(), 4),
+            fingers_in_reach=c.fingers_in_reach,
+            contact_closure=None if c.contact_closure is None else round(c.contact_closure, 5),
+            closing_balanced=c.closing_balanced,
         )
-        if self.options.rank_by_closure or self.options.rank_by_closing_balance:  # the ranking reads them
-            record = self._with_stability(record, parts, q, T, geo, obj)
-        return record, parts
 
-    def _with_stability(self, record: GraspRecord, parts: PartContacts, q, T, geo, obj) -> GraspRecord:
+    def _with_stability(self, record: GraspRecord, c: OptimisedCandidate, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and
-        closing_balanced (PyBullet's closing contacts can press in balance), for an optimised grasp
-        at joints q (D,), T = T_palm_objectcentred (4, 4). Computed for the grasps kept (six are
-        optimised per grasp wanted; for all of them it was 3 % of synthesis time), or for every one when a
-        ranking reads them."""
+        closing_balanced (PyBullet's closing contacts can press in balance). Computed for the
+        grasps kept (for all six optimised per grasp it was 3 % of synthesis time), or for every
+        candidate when a ranking reads them (then the record has them)."""
         if record.contact_closure is not None:
             return record
-        closure = parts.force_closure(float(obj.extents.max()) / 2)
-        balanced = self._probe.closing_balance(q.numpy(), T.double().numpy(), geo, STABILITY_FRICTION_MU)
+        closure, balanced = self._stability(c, geo, obj)
         return record.model_copy(update={"contact_closure": round(closure, 5), "closing_balanced": balanced})
 
+    def _stability(self, c: OptimisedCandidate, geo, obj) -> tuple[float, bool]:
+        closure = c.parts.force_closure(float(obj.extents.max()) / 2)
+        return closure, self._probe_client().closing_balance(c.q.numpy(), c.T.double().numpy(), geo,
+                                                             STABILITY_FRICTION_MU)
+
     def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
-        if self._probe is None:  # one PyBullet client per synthesiser, made on first use
+        return self._probe_client().static_overlaps(q, T_palm_object, geo)
+
+    def _probe_client(self):
+        """The PyBullet scene of the final check and the stability figures: one client per
+        synthesiser, made on first use."""
+        if self._probe is None:
             from cotograsp_sdk.physics.simulate import HandSimulator
 
             self._probe = HandSimulator(self.hand)
-        return self._probe.static_overlaps(q, T_palm_object, geo)
+        return self._probe
 
     def _squeeze(self, q: torch.Tensor, T_op: torch.Tensor, geo) -> torch.Tensor:
         """Execution aid (seed J): hand points near the object pushed `squeeze.distance_m` towards
@@ -418,20 +463,6 @@ class GraspSynthesizer:
             loss = (((Hs - goal) ** 2).sum(-1) * near).sum()
             opt.step(torch.autograd.grad(loss, [qs]))
         return hand.model.clamp(qs.detach())
-
-    def _recognise(self, q, T_po, geo):
-        """Recognised topology (Hand.recognise, the one contact rule), deepest penetration
-        (metres) into the mesh and into its convex parts (what PyBullet collides with), the
-        per-part contacts (PartContacts: imbalance, force closure) and the fingers within the
-        closing's reach (synthesis/stability.py) of a final grasp at joints q (D,), T_po =
-        T_palm_objectcentred."""
-        Ho = self.hand.handprint_in_object(q, T_po)  # FK once: recognition, penetration, imbalance share it
-        touching = self.hand.contacts(Ho, geo)
-        rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
-        sdf, grad = geo.signed_distance_and_gradient(Ho)
-        parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
-        return (rec, float(torch.relu(-sdf).max()), float(geo.physics_penetration(Ho).max()), parts,
-                fingers_in_reach(self.hand.handprint.zone, sdf))
 
 
 def grasp_file_for(hand: Hand, obj: GraspObject, synth: GraspSynthesizer, seed: int, num: int,
