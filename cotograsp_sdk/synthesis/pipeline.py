@@ -91,6 +91,7 @@ class OptimisedCandidate:
     penetration_m: float  # the deepest handprint point inside the mesh (SDF), metres
     handprint: torch.Tensor  # (N, 3) the handprint, object centred frame, metres
     parts: PartContacts
+    contact_imbalance: float  # parts.imbalance(), as the record stores it (4 decimals): ranking reads this
     fingers_in_reach: int
     contact_closure: float | None = None  # with rank_by_closure / rank_by_closing_balance (stability.py)
     closing_balanced: bool | None = None
@@ -176,7 +177,7 @@ class GraspSynthesizer:
                 order.sort(key=lambda i: (not optimised[i].closing_balanced if opt.rank_by_closing_balance else False,
                                           (optimised[i].contact_closure <= 0) if opt.rank_by_closure else False,
                                           -optimised[i].fingers_in_reach if opt.rank_by_reach else 0,
-                                          optimised[i].parts.imbalance() if opt.rank_by_balance else 0.0))
+                                          optimised[i].contact_imbalance if opt.rank_by_balance else 0.0))
             # The final check in ranking order, until enough pass: the grasps kept are the
             # first that pass, as when every candidate was checked (2-3 of the 6 per grasp
             # are, where all six were).
@@ -365,8 +366,8 @@ class GraspSynthesizer:
         rec = recognise(observed_zones(self.hand.handprint.zone, touching), self.hand.topologies)
         sdf, grad = geo.signed_distance_and_gradient(Ho)
         parts = PartContacts.of(Ho, self.hand.handprint.zone, touching, sdf, grad)
-        c = OptimisedCandidate(candidate, q, T, terms, energy_total, start, iterations, rec, float(torch.relu(-sdf).max()), Ho,
-                      parts, fingers_in_reach(self.hand.handprint.zone, sdf))
+        c = OptimisedCandidate(candidate, q, T, terms, energy_total, start, iterations, rec, float(torch.relu(-sdf).max()),
+                               Ho, parts, round(parts.imbalance(), 4), fingers_in_reach(self.hand.handprint.zone, sdf))
         if self.options.rank_by_closure or self.options.rank_by_closing_balance:  # the ranking reads them
             c.contact_closure, c.closing_balanced = self._stability(c, geo, obj)
         return c
@@ -409,7 +410,7 @@ class GraspSynthesizer:
             physics_penetration_mm=round(phys_pen * 1000, 3),
             engine_penetration_mm=round(engine_pen * 1000, 3),
             engine_self_overlap_mm=round(engine_self * 1000, 3),
-            contact_imbalance=round(c.parts.imbalance(), 4),
+            contact_imbalance=c.contact_imbalance,
             fingers_in_reach=c.fingers_in_reach,
             contact_closure=None if c.contact_closure is None else round(c.contact_closure, 5),
             closing_balanced=c.closing_balanced,
