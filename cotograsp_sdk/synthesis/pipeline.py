@@ -369,7 +369,7 @@ class GraspSynthesizer:
         c = OptimisedCandidate(candidate, q, T, terms, energy_total, start, iterations, rec, float(torch.relu(-sdf).max()),
                                Ho, parts, round(parts.imbalance(), 4), fingers_in_reach(self.hand.handprint.zone, sdf))
         if self.options.rank_by_closure or self.options.rank_by_closing_balance:  # the ranking reads them
-            c.contact_closure, c.closing_balanced = self._stability(c, geo, obj)
+            self._stability(c, geo, obj)
         return c
 
     def _final_record(self, c: OptimisedCandidate, topo, geo, obj, stats) -> GraspRecord:
@@ -381,7 +381,7 @@ class GraspSynthesizer:
         T_file = T_b @ np.linalg.inv(obj.T_original_centred)  # T_palm_objectfile
         approach = np.eye(4)
         approach[:3, 3] = np.asarray(hand.spec.palm_direction) * hand.spec.squeeze.approach_distance_m
-        engine_pen, engine_self = self._engine_overlaps(c.q.numpy(), T_b, geo)
+        engine_pen, engine_self = self._probe_client().static_overlaps(c.q.numpy(), T_b, geo)
         wrong = topo.id not in c.recognition.tied
         penetrating = max(c.penetration_m, phys_pen, engine_pen) > FINAL_MAX_PENETRATION_M
         overlapping = engine_self > FINAL_MAX_SELF_OVERLAP_M
@@ -412,27 +412,23 @@ class GraspSynthesizer:
             engine_self_overlap_mm=round(engine_self * 1000, 3),
             contact_imbalance=c.contact_imbalance,
             fingers_in_reach=c.fingers_in_reach,
-            contact_closure=None if c.contact_closure is None else round(c.contact_closure, 5),
-            closing_balanced=c.closing_balanced,
         )
 
     def _with_stability(self, record: GraspRecord, c: OptimisedCandidate, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and
         closing_balanced (PyBullet's closing contacts can press in balance). Computed for the
-        grasps kept (for all six optimised per grasp it was 3 % of synthesis time), or for every
-        candidate when a ranking reads them (then the record has them)."""
-        if record.contact_closure is not None:
-            return record
-        closure, balanced = self._stability(c, geo, obj)
-        return record.model_copy(update={"contact_closure": round(closure, 5), "closing_balanced": balanced})
+        grasps kept (for all six optimised per grasp it was 3 % of synthesis time), or already for
+        every candidate when a ranking reads them."""
+        self._stability(c, geo, obj)
+        return record.model_copy(update={"contact_closure": round(c.contact_closure, 5),
+                                         "closing_balanced": c.closing_balanced})
 
-    def _stability(self, c: OptimisedCandidate, geo, obj) -> tuple[float, bool]:
-        closure = c.parts.force_closure(float(obj.extents.max()) / 2)
-        return closure, self._probe_client().closing_balance(c.q.numpy(), c.T.double().numpy(), geo,
-                                                             STABILITY_FRICTION_MU)
-
-    def _engine_overlaps(self, q: np.ndarray, T_palm_object: np.ndarray, geo: ObjectGeometry) -> tuple[float, float]:
-        return self._probe_client().static_overlaps(q, T_palm_object, geo)
+    def _stability(self, c: OptimisedCandidate, geo, obj) -> None:
+        """Fill in c's contact_closure and closing_balanced, once."""
+        if c.contact_closure is None:
+            c.contact_closure = c.parts.force_closure(float(obj.extents.max()) / 2)
+            c.closing_balanced = self._probe_client().closing_balance(c.q.numpy(), c.T.double().numpy(), geo,
+                                                                      STABILITY_FRICTION_MU)
 
     def _probe_client(self):
         """The PyBullet scene of the final check and the stability figures: one client per
