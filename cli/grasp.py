@@ -22,7 +22,8 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
             "rank_by_reach": "--reach-ranking", "rank_by_closing_balance": "--closing-balance-ranking",
-            "opposition_poses": "--opposition-poses", "template_fallback": "--template-fallback"}
+            "opposition_poses": "--opposition-poses", "template_fallback": "--template-fallback",
+            "closing_check": "--closing-check"}
 
 
 def register(sub) -> None:

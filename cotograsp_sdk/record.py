@@ -97,6 +97,7 @@ class Checks(RecordModel):
     label_check: bool | None = None
     force_closure: bool | None = None
     final_check: bool | None = None
+    closing_check: bool | None = None  # the closing, simulated under strict, kept the object
 
 
 class GraspRecord(RecordModel):

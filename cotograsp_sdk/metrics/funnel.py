@@ -17,6 +17,7 @@ NO_POSE = "no pose"
 LABEL_CHECK = "label check"
 FORCE_CLOSURE = "force closure"
 FINAL_PREFIX = "final check: "
+CLOSING_CHECK = "closing check"
 #: Final-check refusal counters of Stats and their funnel names.
 FINAL_REASONS = (("final_wrong_topology", "wrong topology"), ("final_penetration", "penetration"),
                  ("final_self_overlap", "self-overlap"))
@@ -32,7 +33,7 @@ def search_blocker(cell: Cell) -> str:
         return NO_POSE
     final = FINAL_PREFIX + max(FINAL_REASONS, key=lambda r: getattr(s, r[0]))[1]
     stages = [(LABEL_CHECK, s.label_passed, s.label_checks), (FORCE_CLOSURE, s.fc_passed, s.fc_checks),
-              (final, s.final_passed, s.final_checks)]
+              (final, s.final_passed, s.final_checks), (CLOSING_CHECK, s.closing_passed, s.closing_checks)]
     ran = [(name, passed, checked) for name, passed, checked in stages if checked]
     for name, passed, _ in ran:
         if passed == 0:

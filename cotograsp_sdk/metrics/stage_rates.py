@@ -7,7 +7,7 @@ from cotograsp_sdk.synthesis.stats import STAGES
 
 #: (rate name, passed counter, checked counter) of Stats.
 PASS_RATES = (("label_check", "label_passed", "label_checks"), ("force_closure", "fc_passed", "fc_checks"),
-              ("final_check", "final_passed", "final_checks"))
+              ("final_check", "final_passed", "final_checks"), ("closing_check", "closing_passed", "closing_checks"))
 
 
 def pass_rates(cells: list[Cell]) -> dict[str, float | None]:

@@ -18,6 +18,13 @@ TIME_LIMIT = "time limit"
 MOVED_PREFIX = "moved under "  # + the direction, e.g. "moved under +x"
 
 
+def lost_contact(sim: SimulationRecord, proto: Protocol) -> bool:
+    """No contact left after closing and settling, or the object already left the grasp before
+    any push: the closing lost it, whatever the first push then did. `sim` a SimulationRecord
+    or the simulator's SimResult (the same fields)."""
+    return sim.contacts == 0 or sim.closing_displacement_m >= proto.max_displacement_m
+
+
 def physics_outcome(sim: SimulationRecord, proto: Protocol) -> str:
     """HELD or the failure class of one simulation under `proto`."""
     if sim.success:
@@ -29,9 +36,7 @@ def physics_outcome(sim: SimulationRecord, proto: Protocol) -> str:
         return CONTACT_FORCE
     if reason.startswith("over the"):
         return TIME_LIMIT
-    # No contact left after closing and settling, or the object already left the grasp before
-    # any push: the closing lost it, whatever the first push then did.
-    if sim.contacts == 0 or sim.closing_displacement_m >= proto.max_displacement_m:
+    if lost_contact(sim, proto):
         return LOST_CONTACT
     if reason.startswith("turned"):
         return TURNED

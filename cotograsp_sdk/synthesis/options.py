@@ -33,6 +33,11 @@ class SynthesisOptions(BaseModel):
     sliced_self_penetration: bool = Field(True, description="E_spen between 8 slice centres along each link, not "
                                                             "one centroid per link (the paper's), which missed links "
                                                             "overlapping at their ends (kinematics/surface.py)")
+    closing_check: bool = Field(False, description="simulate each grasp that passes the final check through the "
+                                                   "physics check's approach, closing and settling under the strict "
+                                                   "preset (no pushes) and keep it only if the object is still in "
+                                                   "the hand, within 2 cm of where it was placed (about 0.3-0.8 s "
+                                                   "per grasp checked)")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
@@ -77,6 +82,7 @@ ABLATIONS: dict[str, dict] = {
     "universal-network": {"network": "universal"},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
+    "closing-check": {"closing_check": True},
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},

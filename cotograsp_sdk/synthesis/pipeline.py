@@ -26,6 +26,7 @@ from cotograsp_sdk.network.inference import ContactPredictor
 from cotograsp_sdk.network.universal import UNIVERSAL
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
+from cotograsp_sdk.physics.protocol import PROTOCOLS
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
 from cotograsp_sdk.synthesis.adam import Adam
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
@@ -181,7 +182,7 @@ class GraspSynthesizer:
             # The final check in ranking order, until enough pass: the grasps kept are the
             # first that pass, as when every candidate was checked (2-3 of the 6 per grasp
             # are, where all six were).
-            t = time.perf_counter()
+            t, closing_s = time.perf_counter(), stats.timings_s["closing_check"]
             chosen = []
             for i in order:
                 if len(found) + len(chosen) >= num:
@@ -189,10 +190,16 @@ class GraspSynthesizer:
                 record = self._final_record(optimised[i], topo, geo, obj, stats)
                 stats.final_checks += 1
                 stats.final_passed += record.checks.final_check
-                if record.checks.final_check or not opt.final_check:
-                    chosen.append((record, optimised[i]))
+                if not (record.checks.final_check or not opt.final_check):
+                    continue
+                if opt.closing_check:
+                    record = self._closing_checked(record, obj, geo, stats)
+                    if not record.checks.closing_check:
+                        continue
+                chosen.append((record, optimised[i]))
             chosen = [(self._with_stability(r, c, geo, obj), c) for r, c in chosen]
-            stats.timings_s["recognition"] += time.perf_counter() - t
+            # the closing check's own seconds are its stage's, not recognition's
+            stats.timings_s["recognition"] += time.perf_counter() - t - (stats.timings_s["closing_check"] - closing_s)
             found += self._squeezed([r for r, _ in chosen], [c for _, c in chosen], geo, stats)
             if progress is not None:
                 progress(len(found), num)
@@ -203,7 +210,8 @@ class GraspSynthesizer:
                 f"network samples; label check passed {stats.label_passed}/{stats.label_checks}, force closure "
                 f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks} "
                 f"(refused: {stats.final_wrong_topology} wrong topology, {stats.final_penetration} penetrating, "
-                f"{stats.final_self_overlap} self-overlapping). "
+                f"{stats.final_self_overlap} self-overlapping)"
+                + (f", closing check {stats.closing_passed}/{stats.closing_checks}" if opt.closing_check else "") + ". "
                 "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
         return SynthesisResult(found, stats, prep_s, topo.id)
 
@@ -413,6 +421,20 @@ class GraspSynthesizer:
             contact_imbalance=c.contact_imbalance,
             fingers_in_reach=c.fingers_in_reach,
         )
+
+    def _closing_checked(self, record: GraspRecord, obj, geo, stats) -> GraspRecord:
+        """The record with checks.closing_check: whether the physics check's approach, closing and
+        settling under the strict preset (the headline's friction 0.6), no pushes, keep the object
+        in the hand (physics/outcome.py lost_contact). The same steps from the same joints and
+        pose as `coto bench`'s strict simulation of the record."""
+        t = time.perf_counter()
+        q = record.q(self.hand)
+        kept = self._probe_client().run(q, q, record.T_palm_objectcentred(obj), geo, PROTOCOLS["strict"],
+                                        record.max_penetration_mm / 1000.0, pushes=False).success
+        stats.closing_checks += 1
+        stats.closing_passed += kept
+        stats.timings_s["closing_check"] += time.perf_counter() - t
+        return record.model_copy(update={"checks": record.checks.model_copy(update={"closing_check": kept})})
 
     def _with_stability(self, record: GraspRecord, c: OptimisedCandidate, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and

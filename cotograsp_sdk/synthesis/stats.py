@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 #: Timed stages, in pipeline order; "recognition" includes the final check.
-STAGES = ("pose_sampling", "network", "label_check", "force_closure", "optimisation", "recognition")
+STAGES = ("pose_sampling", "network", "label_check", "force_closure", "optimisation", "recognition", "closing_check")
 
 
 @dataclass
@@ -25,6 +25,10 @@ class Stats:
     final_wrong_topology: int = 0  # not recognised as the requested topology
     final_penetration: int = 0  # a hand point deeper than FINAL_MAX_PENETRATION_M in the object
     final_self_overlap: int = 0  # two hand links overlap more than FINAL_MAX_SELF_OVERLAP_M
+    # Grasps that passed the final check and had their closing simulated (the closing_check
+    # option), and those whose closing kept the object:
+    closing_checks: int = 0
+    closing_passed: int = 0
 
     def refused(self, wrong_topology: bool, penetrating: bool, self_overlapping: bool) -> None:
         """Count one final-check refusal under its first failing test."""
