@@ -44,6 +44,10 @@ def test_search_blocker_is_the_first_empty_stage_or_the_leakiest():
     assert search_blocker(Cell("h", "o", "M3", 2, (), s)) == "final check: wrong topology"
     s.label_passed, s.final_passed, s.final_wrong_topology = 60, 1, 3
     assert search_blocker(Cell("h", "o", "M3", 2, (), s)) == "mostly final check: wrong topology"  # 1/6 < 6/10 < 60/100
+    s.final_passed, s.closing_checks, s.closing_passed = 3, 3, 0  # every grasp the closing check simulated lost the object
+    assert search_blocker(Cell("h", "o", "M3", 2, (), s)) == "closing check"
+    s.closing_passed = 1
+    assert search_blocker(Cell("h", "o", "M3", 2, (), s)) == "mostly closing check"  # 1/3 < 3/6 < 6/10 ...
 
 
 def test_outcomes_sum_to_the_attempts():

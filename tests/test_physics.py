@@ -13,6 +13,7 @@ import torch
 from cotograsp_sdk.hand import load_hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
+from cotograsp_sdk.physics.outcome import LOST_CONTACT, untouched_after_closing
 from cotograsp_sdk.physics.protocol import PROTOCOLS, protocol
 from cotograsp_sdk.physics.simulate import HandSimulator
 from helpers import run_cli
@@ -53,6 +54,8 @@ def test_out_of_reach_object_is_pushed_away(tripod):
     # 0.05 N on 100 g: 0.5 m/s^2 with nothing holding it; the run stops once it is 2 cm away.
     assert not r.success and r.reason.startswith("moved") and r.contacts == 0
     assert list(r.displacement_m) == ["+x"] and r.displacement_m["+x"] >= 0.02  # later directions skipped
+    closing = HandSimulator(hand).run(q, q, far, geo, protocol("strict"), 0.0, pushes=False)
+    assert not closing.success and closing.reason == LOST_CONTACT and closing.contacts == 0  # the closing check's verdict
 
 
 def test_deep_initial_penetration_is_rejected(tripod):
@@ -190,8 +193,14 @@ def test_a_traced_run_has_the_same_outcome_and_records_every_phase(tripod):
     frames: list = []
     plain = sim.run(q, q, T, geo, protocol("strict"), 0.002)
     traced = sim.run(q, q, T, geo, protocol("strict"), 0.002, trace=frames)
+    # pushes=False (synthesis's closing check) takes the same steps up to the first push, and
+    # its success says the closing kept the object.
+    closing = sim.run(q, q, T, geo, protocol("strict"), 0.002, pushes=False)
     sim.close()
     assert (traced.success, traced.reason, traced.displacement_m) == (plain.success, plain.reason, plain.displacement_m)
+    same = ("contacts", "closing_displacement_m", "closed_joints", "touching_fingers", "closing_fingers")
+    assert {k: getattr(closing, k) for k in same} == {k: getattr(plain, k) for k in same}
+    assert closing.success and closing.displacement_m == {} and not untouched_after_closing(plain)
     phases = list(dict.fromkeys(f.phase for f in frames))
     assert phases[:3] == ["approach", "closing", "settling"] and phases[3] == "push +x"
     dt = protocol("strict").time_step_s

@@ -316,6 +316,30 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
         assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000
 
 
+def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_only_when_none_is():
+    """Shadow on the toy cylinder (seed 2): for M12 the first two grasps through the final check
+    are left untouched by strict's closing, the third is touched and is the one returned; for M7
+    the only one is left untouched and is returned, marked so. The bench's full strict
+    simulation agrees."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.physics.outcome import untouched_after_closing
+    from cotograsp_sdk.physics.protocol import protocol
+    from cotograsp_sdk.physics.simulate import HandSimulator, simulate_record
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
+
+    hand, strict = load_hand("shadow"), protocol("strict")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    geo = ObjectGeometry(obj)
+    synth, sim = GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True)), HandSimulator(hand)
+    for topology, checked, kept in (("M12", 3, True), ("M7", 1, False)):
+        result = synth.run(obj, topology, num=1, seed=2, geometry=geo)
+        (g,) = result.grasps
+        assert (result.stats.closing_checks, result.stats.closing_passed) == (checked, int(kept))
+        assert g.checks.closing_check is kept and result.stats.timings_s["closing_check"] > 0
+        assert untouched_after_closing(simulate_record(sim, obj, geo, g, strict)) is not kept
+
+
 def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):
     """With opposition_poses, every candidate is optimised from the named starts and from the
     configuration its pose was drawn with (its index and thumb on the object)."""

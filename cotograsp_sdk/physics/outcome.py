@@ -18,11 +18,20 @@ TIME_LIMIT = "time limit"
 MOVED_PREFIX = "moved under "  # + the direction, e.g. "moved under +x"
 
 
+def untouched_after_closing(sim: SimulationRecord) -> bool:
+    """No hand-object contact left after closing and settling: nothing holds the object. None of
+    the 839 such strict simulations of the dev runs at 4 grasps per cell (both hands) held, while
+    of the 633 whose object moved 2 cm or more while closing but stayed touched, 315 held: the
+    synthesis closing check (SynthesisOptions.closing_check) refuses on this test alone. `sim` a
+    SimulationRecord or the simulator's SimResult (the same fields)."""
+    return sim.contacts == 0
+
+
 def lost_contact(sim: SimulationRecord, proto: Protocol) -> bool:
-    """No contact left after closing and settling, or the object already left the grasp before
-    any push: the closing lost it, whatever the first push then did. `sim` a SimulationRecord
-    or the simulator's SimResult (the same fields)."""
-    return sim.contacts == 0 or sim.closing_displacement_m >= proto.max_displacement_m
+    """The funnel's "lost contact while closing" of a failed simulation: untouched after the
+    closing, or the object already left the grasp before any push (whatever the first push then
+    did)."""
+    return untouched_after_closing(sim) or sim.closing_displacement_m >= proto.max_displacement_m
 
 
 def physics_outcome(sim: SimulationRecord, proto: Protocol) -> str:

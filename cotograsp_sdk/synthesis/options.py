@@ -35,9 +35,10 @@ class SynthesisOptions(BaseModel):
                                                             "overlapping at their ends (kinematics/surface.py)")
     closing_check: bool = Field(False, description="simulate each grasp that passes the final check through the "
                                                    "physics check's approach, closing and settling under the strict "
-                                                   "preset (no pushes) and keep it only if the object is still in "
-                                                   "the hand, within 2 cm of where it was placed (about 0.3-0.8 s "
-                                                   "per grasp checked)")
+                                                   "preset (no pushes); grasps the hand still touches after the "
+                                                   "closing come first, those it lost only when the search ends "
+                                                   "with too few (checks.closing_check False); 0.3-0.8 s per grasp "
+                                                   "checked")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "

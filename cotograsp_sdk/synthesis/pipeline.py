@@ -164,6 +164,7 @@ class GraspSynthesizer:
         sampler.reseed(seed)
         prep_s = time.perf_counter() - t
         found: list[GraspRecord] = []
+        lost_in_closing: list[tuple[GraspRecord, OptimisedCandidate]] = []  # refused by the closing check only
         attempts_left = num * opt.pose_budget
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
@@ -195,6 +196,7 @@ class GraspSynthesizer:
                 if opt.closing_check:
                     record = self._closing_checked(record, obj, geo, stats)
                     if not record.checks.closing_check:
+                        lost_in_closing.append((record, optimised[i]))
                         continue
                 chosen.append((record, optimised[i]))
             chosen = [(self._with_stability(r, c, geo, obj), c) for r, c in chosen]
@@ -203,6 +205,13 @@ class GraspSynthesizer:
             found += self._squeezed([r for r, _ in chosen], [c for _, c in chosen], geo, stats)
             if progress is not None:
                 progress(len(found), num)
+        if len(found) < num and lost_in_closing:
+            # The search is over with too few grasps that the closing kept: the others, best
+            # first, rather than none (their checks.closing_check says False).
+            t = time.perf_counter()
+            rest = [(self._with_stability(r, c, geo, obj), c) for r, c in lost_in_closing[:num - len(found)]]
+            stats.timings_s["recognition"] += time.perf_counter() - t
+            found += self._squeezed([r for r, _ in rest], [c for _, c in rest], geo, stats)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -423,10 +432,10 @@ class GraspSynthesizer:
         )
 
     def _closing_checked(self, record: GraspRecord, obj, geo, stats) -> GraspRecord:
-        """The record with checks.closing_check: whether the physics check's approach, closing and
-        settling under the strict preset (the headline's friction 0.6), no pushes, keep the object
-        in the hand (physics/outcome.py lost_contact). The same steps from the same joints and
-        pose as `coto bench`'s strict simulation of the record."""
+        """The record with checks.closing_check: whether the hand still touches the object after the
+        physics check's approach, closing and settling under the strict preset (the headline's
+        friction 0.6), no pushes (physics/outcome.py untouched_after_closing). The same steps from
+        the same joints and pose as `coto bench`'s strict simulation of the record."""
         t = time.perf_counter()
         q = record.q(self.hand)
         kept = self._probe_client().run(q, q, record.T_palm_objectcentred(obj), geo, PROTOCOLS["strict"],
