@@ -179,8 +179,8 @@ def compare_rows(a: dict, b: dict) -> list[dict]:
             for key in ("SR_all_attempts", "SR_per_topology_avg", "TC", "H_SR", "H_TC", "coverage_after_filter"):
                 rows.append({"metric": f"{hand}/{proto}/{key}", "a": (ra.get(proto) or {}).get(key),
                              "b": (rb.get(proto) or {}).get(key)})
-        for key in ("label_check_pass_rate", "force_closure_pass_rate", "final_check_pass_rate", "seconds_per_grasp",
-                    "grasps_found"):
+        for key in ("label_check_pass_rate", "force_closure_pass_rate", "final_check_pass_rate",
+                    "closing_check_pass_rate", "seconds_per_grasp", "grasps_found"):
             rows.append({"metric": f"{hand}/{key}", "a": ra.get(key), "b": rb.get(key)})
     return rows
 

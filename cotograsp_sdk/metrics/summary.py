@@ -51,7 +51,7 @@ def summarise(cells: list[Cell], protocols: list[str], groups: dict[str, str], f
             "objects_failed": fail.get("objects_failed", []),
             "objects": len({c.object for c in hc}), "topologies": len({c.topology for c in hc}),
             "label_check_pass_rate": rates["label_check"], "force_closure_pass_rate": rates["force_closure"],
-            "final_check_pass_rate": rates["final_check"],
+            "final_check_pass_rate": rates["final_check"], "closing_check_pass_rate": rates["closing_check"],
             "grasps_found": len(grasps), "attempts": sum(c.requested for c in hc),
             "seconds_per_grasp": sum(stage.values()), "stage_seconds_per_grasp": stage,
             "pre_physics_tc_of_found": tc_before_physics(hc, "found"),
