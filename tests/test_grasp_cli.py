@@ -42,7 +42,8 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
                 "checks", "resamples", "recognition", "max_penetration_mm", "engine_penetration_mm",
                 "engine_self_overlap_mm", "pose_refinement_m", "simulation"):
         assert key in g, key
-    assert set(g["checks"]) == {"label_check", "force_closure", "final_check"}
+    assert set(g["checks"]) == {"label_check", "force_closure", "final_check", "closing_check"}
+    assert g["checks"]["closing_check"] is None  # not run: the option is off by default
     assert g["pose_refinement_m"] <= 0.02 + 1e-6  # energy.POSE_REFINE_MAX_M
     sim = g["simulation"]["cotograsp"]  # --protocol: the PyBullet check ran on each grasp
     assert isinstance(sim["success"], bool) and sim["reason"] and "physics (cotograsp):" in stdout
@@ -65,6 +66,13 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
                          "--out", str(tmp_path / "h.json"))
     again = json.loads((tmp_path / "h.json").read_text())
     assert again["grasps"][0]["joints"] == g["joints"]
+    # --closing-check: strict's closing simulated for each grasp kept, its verdict recorded and printed.
+    code, stdout, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
+                                "--no-label-check", "--no-force-closure", "--no-final-check", "--seed", "3",
+                                "--closing-check", "--pose-budget", "2", "--out", str(tmp_path / "c.json"))
+    checked = json.loads((tmp_path / "c.json").read_text())
+    assert code == 0 and checked["options"]["closing_check"] is True and checked["stats"]["closing_checks"] >= 1
+    assert isinstance(checked["grasps"][0]["checks"]["closing_check"], bool) and "closing check: " in stdout
     # The record classifies with `coto classify` (shared format).
     code, stdout, err = run_cli(capsys, "classify", str(out), "--json")
     assert code == 0 and json.loads(stdout)[0]["label"] == g["recognition"]["label"]

@@ -319,12 +319,11 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
 def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_only_when_none_is():
     """Shadow on the toy cylinder (seed 2): for M12 the first two grasps through the final check
     are left untouched by strict's closing, the third is touched and is the one returned; for M7
-    the only one is left untouched and is returned, marked so. The bench's full strict
-    simulation agrees."""
+    the only one is left untouched and is returned, marked so."""
     from cotograsp_sdk.objects.sets import object_set
     from cotograsp_sdk.physics.outcome import untouched_after_closing
     from cotograsp_sdk.physics.protocol import protocol
-    from cotograsp_sdk.physics.simulate import HandSimulator, simulate_record
+    from cotograsp_sdk.physics.simulate import HandSimulator
     from cotograsp_sdk.synthesis.options import SynthesisOptions
     from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
 
@@ -337,7 +336,11 @@ def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_on
         (g,) = result.grasps
         assert (result.stats.closing_checks, result.stats.closing_passed) == (checked, int(kept))
         assert g.checks.closing_check is kept and result.stats.timings_s["closing_check"] > 0
-        assert untouched_after_closing(simulate_record(sim, obj, geo, g, strict)) is not kept
+        # The record, read back as the bench reads it, closes the same way (a full run's closing is
+        # the closing-only run's: test_physics).
+        closing = sim.run(g.q(hand), g.q(hand), g.T_palm_objectcentred(obj), geo, strict, g.max_penetration_mm / 1000,
+                          pushes=False)
+        assert untouched_after_closing(closing) is not kept
 
 
 def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):
