@@ -1,5 +1,5 @@
 """Two `coto bench` runs on the cells both ran: SR over all attempts per hand and topology group,
-and B's SR as a multiple of A's (the universal network against the per-hand ones, a fine-tuned
+B's SR as a multiple of A's, each run's failure funnel and seconds per found grasp by stage (the universal network against the per-hand ones, a fine-tuned
 checkpoint against the shipped one). `coto bench --compare` sets whole runs side by side; this
 one holds the cells equal, so a 10-object run can be set against the first 10 objects of a
 25-object run (the same seed per object, so the same cells).
@@ -16,6 +16,7 @@ from pathlib import Path
 
 from cotograsp_sdk.engine.execute import OBJECT_FAILED
 from cotograsp_sdk.metrics.cells import Cell, cell_from_result, group_by
+from cotograsp_sdk.metrics.funnel import funnel
 from cotograsp_sdk.metrics.success_rate import sr_all_attempts
 from cotograsp_sdk.topology.templates import default_templates
 
@@ -31,8 +32,19 @@ def cells_of(run: Path) -> dict[tuple[str, str, str], Cell]:
     return out
 
 
+def seconds_per_found(cells: list[Cell]) -> dict[str, float]:
+    """Synthesis stage -> seconds per found grasp over `cells` (failed searches counted)."""
+    found = sum(len(c.grasps) for c in cells)
+    total: dict[str, float] = {}
+    for c in cells:
+        for stage, s in (c.stats.timings_s if c.stats else {}).items():
+            total[stage] = total.get(stage, 0.0) + s
+    return {stage: round(s / found, 3) for stage, s in total.items()} if found else {}
+
+
 def compare(a: dict, b: dict, protocol: str) -> dict:
-    """Per hand, per group ("all" first): attempts, found and SR of each run, and B's SR / A's."""
+    """Per hand: per group ("all" first) attempts, found and SR of each run, and B's SR / A's;
+    each run's failure funnel under `protocol` and seconds per found grasp by stage."""
     groups = {t.id: t.group for t in default_templates()}
     common = sorted(set(a) & set(b))
     report: dict = {}
@@ -46,6 +58,9 @@ def compare(a: dict, b: dict, protocol: str) -> dict:
                                   "found_a": sum(len(c.grasps) for c in ca), "found_b": sum(len(c.grasps) for c in cb),
                                   "sr_a": round(sa, 4), "sr_b": round(sb, 4),
                                   "ratio": round(sb / sa, 3) if sa > 0 else None}
+        for run, cells in (("a", a), ("b", b)):
+            report[hand][f"funnel_{run}"] = funnel([cells[k] for k in keys], protocol)["all"]
+            report[hand][f"seconds_per_found_{run}"] = seconds_per_found([cells[k] for k in keys])
     return report
 
 
@@ -61,9 +76,19 @@ def main() -> None:
         raise SystemExit(f"{args.a} and {args.b} have no cell in common")
     for hand, rows in report.items():
         for name, r in rows.items():
+            if name.startswith(("funnel_", "seconds_per_found_")):
+                continue
             ratio = "-" if r["ratio"] is None else f"{r['ratio']:.2f}x"
             print(f"{hand:10s} {name:16s} {r['cells']:4d} cells  found {r['found_a']:4d} / {r['found_b']:4d}  "
                   f"SR ({args.protocol}) {100 * r['sr_a']:5.1f} % / {100 * r['sr_b']:5.1f} %  {ratio}")
+        print(f"{hand}: failure funnel ({args.protocol}), attempts A / B")
+        fa, fb = rows["funnel_a"], rows["funnel_b"]
+        for outcome in sorted(set(fa) | set(fb), key=lambda o: -(fa.get(o, 0) + fb.get(o, 0))):
+            print(f"  {outcome:44s} {fa.get(outcome, 0):5d} / {fb.get(outcome, 0):5d}")
+        sa, sb = rows["seconds_per_found_a"], rows["seconds_per_found_b"]
+        print(f"{hand}: seconds per found grasp by stage, A / B: "
+              + ", ".join(f"{st} {sa.get(st, 0):.3f} / {sb.get(st, 0):.3f}" for st in dict.fromkeys([*sa, *sb]))
+              + f"; total {sum(sa.values()):.3f} / {sum(sb.values()):.3f}")
     if args.out:
         from cotograsp_sdk.io import atomic_write_json
 
