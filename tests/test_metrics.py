@@ -83,7 +83,11 @@ def test_entropy_confusion_and_stages(cells):
     assert normalised_entropy(sr_per_topology(cells, "strict"), 2) == pytest.approx(-(f * np.log(f)).sum() / math.log(2))
     assert normalised_entropy({"M3": 1.0, "M12": 0.0}, 2) == 0.0
     assert confusion(cells) == {"M3": {"M3": 2.5, "M12": 0.5}, "M12": {"M3": 1.0, "M12": 2.0}}
-    assert pass_rates(cells) == pytest.approx({"label_check": 10 / 40, "force_closure": 2 / 5, "final_check": 3 / 4})
+    rates = pass_rates(cells)
+    assert rates.pop("closing_check") is None  # no cell ran it
+    assert rates == pytest.approx({"label_check": 10 / 40, "force_closure": 2 / 5, "final_check": 3 / 4})
+    cells[0].stats.closing_checks, cells[0].stats.closing_passed = 4, 3
+    assert pass_rates(cells)["closing_check"] == pytest.approx(3 / 4)
     assert found_rate(cells) == pytest.approx(6 / 12)
     assert stage_seconds_per_grasp(cells)["network"] == pytest.approx((4.0 + 2.0) / 6)
 
