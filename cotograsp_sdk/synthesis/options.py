@@ -40,7 +40,8 @@ class SynthesisOptions(BaseModel):
                                                    "with too few (checks.closing_check False); 0.3-0.8 s per grasp "
                                                    "checked. First 10 dev objects: strict SR 71.0 -> 82.0 % "
                                                    "(Allegro), 40.5 -> 53.3 % (Shadow), the same grasps found, "
-                                                   "10-30 % more time per grasp (docs/results.md)")
+                                                   "4-10 % (Allegro) and 30-65 % (Shadow) more time per grasp "
+                                                   "(docs/results.md)")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
