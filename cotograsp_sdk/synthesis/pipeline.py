@@ -191,7 +191,7 @@ class GraspSynthesizer:
                 record = self._final_record(optimised[i], topo, geo, obj, stats)
                 stats.final_checks += 1
                 stats.final_passed += record.checks.final_check
-                if not (record.checks.final_check or not opt.final_check):
+                if opt.final_check and not record.checks.final_check:
                     continue
                 if opt.closing_check:
                     record = self._closing_checked(record, obj, geo, stats)
@@ -199,19 +199,15 @@ class GraspSynthesizer:
                         lost_in_closing.append((record, optimised[i]))
                         continue
                 chosen.append((record, optimised[i]))
-            chosen = [(self._with_stability(r, c, geo, obj), c) for r, c in chosen]
             # the closing check's own seconds are its stage's, not recognition's
             stats.timings_s["recognition"] += time.perf_counter() - t - (stats.timings_s["closing_check"] - closing_s)
-            found += self._squeezed([r for r, _ in chosen], [c for _, c in chosen], geo, stats)
+            found += self._kept(chosen, geo, obj, stats)
             if progress is not None:
                 progress(len(found), num)
         if len(found) < num and lost_in_closing:
             # The search is over with too few grasps that the closing kept: the others, best
             # first, rather than none (their checks.closing_check says False).
-            t = time.perf_counter()
-            rest = [(self._with_stability(r, c, geo, obj), c) for r, c in lost_in_closing[:num - len(found)]]
-            stats.timings_s["recognition"] += time.perf_counter() - t
-            found += self._squeezed([r for r, _ in rest], [c for _, c in rest], geo, stats)
+            found += self._kept(lost_in_closing[:num - len(found)], geo, obj, stats)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -431,6 +427,14 @@ class GraspSynthesizer:
             fingers_in_reach=c.fingers_in_reach,
         )
 
+    def _kept(self, pairs: list[tuple[GraspRecord, OptimisedCandidate]], geo, obj, stats) -> list[GraspRecord]:
+        """The records of the grasps kept, from (record, candidate) pairs: with their stability
+        figures (timed as recognition) and their squeezed joints."""
+        t = time.perf_counter()
+        pairs = [(self._with_stability(r, c, geo, obj), c) for r, c in pairs]
+        stats.timings_s["recognition"] += time.perf_counter() - t
+        return self._squeezed([r for r, _ in pairs], [c for _, c in pairs], geo, stats)
+
     def _closing_checked(self, record: GraspRecord, obj, geo, stats) -> GraspRecord:
         """The record with checks.closing_check: whether the hand still touches the object after the
         physics check's approach, closing and settling under the strict preset (the headline's
@@ -438,6 +442,7 @@ class GraspSynthesizer:
         the same joints and pose as `coto bench`'s strict simulation of the record."""
         t = time.perf_counter()
         q = record.q(self.hand)
+        # q as the squeezed joints too (not computed yet): strict's balanced closing does not read them
         kept = self._probe_client().run(q, q, record.T_palm_objectcentred(obj), geo, PROTOCOLS["strict"],
                                         record.max_penetration_mm / 1000.0, pushes=False).success
         stats.closing_checks += 1
