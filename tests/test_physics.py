@@ -4,6 +4,7 @@ the same hand with the ball out of reach does not, and the protocol's gates appl
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -158,7 +159,8 @@ def test_force_closing_brings_a_finger_left_short_onto_the_object(tripod, closin
     short[[hand.spec.joints.index(j) for j in ("joint_6.0", "joint_7.0")]] -= 0.2
     sim = HandSimulator(hand)
     closed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing=closing)
-    squeezed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="squeeze")
+    # Only its closing is compared: no pushes (a third of the steps).
+    squeezed = sim.run(short, short, T, geo, protocol("cotograsp"), 0.002, closing="squeeze", pushes=False)
     assert closed.success and closed.closing_fingers == 3 and closed.touching_fingers == 3, closed.to_dict()
     assert closed.closing == closing and squeezed.closing == "squeeze"
     assert squeezed.touching_fingers == 2 and squeezed.closing_fingers == 0
@@ -191,11 +193,13 @@ def test_a_traced_run_has_the_same_outcome_and_records_every_phase(tripod):
     hand, q, obj, geo, T, _ = tripod
     sim = HandSimulator(hand)
     frames: list = []
-    plain = sim.run(q, q, T, geo, protocol("strict"), 0.002)
-    traced = sim.run(q, q, T, geo, protocol("strict"), 0.002, trace=frames)
+    # Strict with 0.25 s pushes, not 2 s: what is compared is the same either way, at an eighth of the steps.
+    short = replace(protocol("strict"), hold_s=0.25)
+    plain = sim.run(q, q, T, geo, short, 0.002)
+    traced = sim.run(q, q, T, geo, short, 0.002, trace=frames)
     # pushes=False (synthesis's closing check) takes the same steps up to the first push, and
     # its success says the closing kept the object.
-    closing = sim.run(q, q, T, geo, protocol("strict"), 0.002, pushes=False)
+    closing = sim.run(q, q, T, geo, short, 0.002, pushes=False)
     sim.close()
     assert (traced.success, traced.reason, traced.displacement_m) == (plain.success, plain.reason, plain.displacement_m)
     same = ("contacts", "closing_displacement_m", "closed_joints", "touching_fingers", "closing_fingers")
