@@ -23,7 +23,9 @@ def tiny_weights(tmp_path_factory):
     hand = load_hand("allegro")
     cfg = preset("tiny")
     hand.workspace(WorkspaceParams(num_points=cfg.num_workspace_points))
-    train(hand, cfg, out, steps=20, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False)
+    # One store shard (512 samples) is plenty for 20 steps x 4; the default store (64 shards) took 2 minutes to build.
+    train(hand, cfg, out, steps=20, eval_every=20, num_train_configs=64, num_val_configs=8, progress=False,
+          store_samples=512, store_root=out.parent / "store")
     return out / "model.safetensors"
 
 
@@ -43,7 +45,8 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
                 "engine_self_overlap_mm", "pose_refinement_m", "simulation"):
         assert key in g, key
     assert set(g["checks"]) == {"label_check", "force_closure", "final_check", "closing_check"}
-    assert g["checks"]["closing_check"] is None  # not run: the option is off by default
+    assert isinstance(g["checks"]["closing_check"], bool) and "closing check: " in stdout  # on by default
+    assert data["options"]["closing_check"] is True and data["stats"]["closing_checks"] >= 2
     assert g["pose_refinement_m"] <= 0.02 + 1e-6  # energy.POSE_REFINE_MAX_M
     sim = g["simulation"]["cotograsp"]  # --protocol: the PyBullet check ran on each grasp
     assert isinstance(sim["success"], bool) and sim["reason"] and "physics (cotograsp):" in stdout
@@ -66,13 +69,13 @@ def test_grasp_writes_a_complete_record(capsys, tmp_path, tiny_weights):
                          "--out", str(tmp_path / "h.json"))
     again = json.loads((tmp_path / "h.json").read_text())
     assert again["grasps"][0]["joints"] == g["joints"]
-    # --closing-check: strict's closing simulated for each grasp kept, its verdict recorded and printed.
+    # --no-closing-check: no closing simulated, the verdict null and not printed.
     code, stdout, err = run_cli(capsys, "grasp", "--hand", "allegro", "--topology", "M3", "--weights", str(tiny_weights),
                                 "--no-label-check", "--no-force-closure", "--no-final-check", "--seed", "3",
-                                "--closing-check", "--pose-budget", "2", "--out", str(tmp_path / "c.json"))
-    checked = json.loads((tmp_path / "c.json").read_text())
-    assert code == 0 and checked["options"]["closing_check"] is True and checked["stats"]["closing_checks"] >= 1
-    assert isinstance(checked["grasps"][0]["checks"]["closing_check"], bool) and "closing check: " in stdout
+                                "--no-closing-check", "--pose-budget", "2", "--out", str(tmp_path / "c.json"))
+    unchecked = json.loads((tmp_path / "c.json").read_text())
+    assert code == 0 and unchecked["options"]["closing_check"] is False and unchecked["stats"]["closing_checks"] == 0
+    assert unchecked["grasps"][0]["checks"]["closing_check"] is None and "closing check: " not in stdout
     # The record classifies with `coto classify` (shared format).
     code, stdout, err = run_cli(capsys, "classify", str(out), "--json")
     assert code == 0 and json.loads(stdout)[0]["label"] == g["recognition"]["label"]
