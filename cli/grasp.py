@@ -18,12 +18,11 @@ SWITCHES = {"label_check": "--no-label-check", "force_closure": "--no-force-clos
             "final_check": "--no-final-check", "refine_pose": "--no-pose-refinement",
             "stable_targets": "--no-stable-targets", "rank_by_balance": "--no-balance-ranking",
             "touch_energy": "--no-touch-energy", "whole_surface_penetration": "--handprint-penetration",
-            "sliced_self_penetration": "--centroid-self-penetration"}
+            "sliced_self_penetration": "--centroid-self-penetration", "closing_check": "--no-closing-check"}
 #: Options of SynthesisOptions, off by default, that the CLI turns on.
 ENABLERS = {"wrench_energy": "--wrench-energy", "rank_by_closure": "--closure-ranking",
             "rank_by_reach": "--reach-ranking", "rank_by_closing_balance": "--closing-balance-ranking",
-            "opposition_poses": "--opposition-poses", "template_fallback": "--template-fallback",
-            "closing_check": "--closing-check"}
+            "opposition_poses": "--opposition-poses", "template_fallback": "--template-fallback"}
 
 
 def register(sub) -> None:

@@ -34,7 +34,7 @@ def test_bench_runs_resumes_reports_and_compares(capsys, objs, tmp_path):
     assert 0.0 <= s["cotograsp"]["SR_all_attempts"] <= 1.0
     assert set(s["stage_seconds_per_grasp"]) == {"pose_sampling", "network", "label_check", "force_closure", "optimisation",
                                                 "recognition", "closing_check"}
-    assert s["stage_seconds_per_grasp"]["closing_check"] == 0 and s["closing_check_pass_rate"] is None  # off by default
+    assert s["stage_seconds_per_grasp"]["closing_check"] > 0 and 0 <= s["closing_check_pass_rate"] <= 1  # on by default
     assert 0 <= s["final_check_pass_rate"] <= 1
     for cell in (out / "units").glob("allegro/*/*.json"):  # work spent on a failed search still counts
         syn = json.loads(cell.read_text()).get("synthesis", {})

@@ -33,15 +33,15 @@ class SynthesisOptions(BaseModel):
     sliced_self_penetration: bool = Field(True, description="E_spen between 8 slice centres along each link, not "
                                                             "one centroid per link (the paper's), which missed links "
                                                             "overlapping at their ends (kinematics/surface.py)")
-    closing_check: bool = Field(False, description="simulate each grasp that passes the final check through the "
-                                                   "physics check's approach, closing and settling under the strict "
-                                                   "preset (no pushes); grasps the hand still touches after the "
-                                                   "closing come first, those it lost only when the search ends "
-                                                   "with too few (checks.closing_check False); 0.3-0.8 s per grasp "
-                                                   "checked. First 10 dev objects: strict SR 71.0 -> 82.0 % "
-                                                   "(Allegro), 40.5 -> 53.3 % (Shadow), the same grasps found, "
-                                                   "4-10 % (Allegro) and 30-65 % (Shadow) more time per grasp "
-                                                   "(docs/results.md)")
+    closing_check: bool = Field(True, description="simulate each grasp that passes the final check through the "
+                                                  "physics check's approach, closing and settling under the strict "
+                                                  "preset (no pushes); grasps the hand still touches after the "
+                                                  "closing come first, those it lost only when the search ends "
+                                                  "with too few (checks.closing_check False); 0.2-0.6 s per grasp "
+                                                  "checked. First 10 dev objects: strict SR 71.0 -> 82.0 % "
+                                                  "(Allegro), 40.5 -> 53.3 % (Shadow), the same grasps found, "
+                                                  "4-10 % (Allegro) and 30-65 % (Shadow) more time per grasp "
+                                                  "(docs/results.md); not in the paper")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
@@ -86,7 +86,7 @@ ABLATIONS: dict[str, dict] = {
     "universal-network": {"network": "universal"},
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
-    "closing-check": {"closing_check": True},
+    "no-closing-check": {"closing_check": False},
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
