@@ -139,7 +139,7 @@ def cmd_grasp(args) -> int:
             print(f"grasp {i}: recognised {r.label} (score {r.score:.2f}, zones {r.observed_zones}), "
                   f"E_dist {g.energy['dist']:.2e}, max penetration {g.max_penetration_mm:.1f} mm, resamples {g.resamples}"
                   + ("" if g.checks.closing_check is None else
-                     f", closing check: {'touched' if g.checks.closing_check else 'left untouched (none better found)'}")
+                     f", closing check: {'kept' if g.checks.closing_check else 'lost (none better found)'}")
                   + (f", physics ({args.protocol}): {'held' if sim.success else 'failed'} ({sim.reason})" if sim else ""))
         print(summary)
     if len(result.grasps) < args.num:

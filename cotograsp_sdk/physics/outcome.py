@@ -20,17 +20,19 @@ MOVED_PREFIX = "moved under "  # + the direction, e.g. "moved under +x"
 
 def untouched_after_closing(sim: SimulationRecord) -> bool:
     """No hand-object contact left after closing and settling: nothing holds the object. None of
-    the 839 such strict simulations of the dev runs at 4 grasps per cell (both hands) held, while
-    of the 633 whose object moved 2 cm or more while closing but stayed touched, 315 held: the
-    synthesis closing check (SynthesisOptions.closing_check) refuses on this test alone. `sim` a
-    SimulationRecord or the simulator's SimResult (the same fields)."""
+    the 839 such strict simulations of the dev runs at 4 grasps per cell (both hands) held. `sim`
+    a SimulationRecord or the simulator's SimResult (the same fields)."""
     return sim.contacts == 0
 
 
 def lost_contact(sim: SimulationRecord, proto: Protocol) -> bool:
-    """The funnel's "lost contact while closing" of a failed simulation: untouched after the
-    closing, or the object already left the grasp before any push (whatever the first push then
-    did)."""
+    """The funnel's "lost contact while closing": untouched after the closing, or the object
+    already left the grasp (moved proto.max_displacement_m, the push test's own limit) before any
+    push, whatever the first push then did. The synthesis closing check
+    (SynthesisOptions.closing_check) refuses on this test: of the grasps that passed a check on
+    contact alone in the first 10 dev objects' runs, those moved 2 cm or more while closing held
+    under strict 39 % (Shadow, 22 of 57) and 69 % (Allegro, 25 of 36) of the time, the others
+    82 % and 89 %."""
     return untouched_after_closing(sim) or sim.closing_displacement_m >= proto.max_displacement_m
 
 

@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 from cotograsp_sdk.hand import Hand
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.physics.closing_forces import balanced_forces, least_push_forces
-from cotograsp_sdk.physics.outcome import LOST_CONTACT, untouched_after_closing
+from cotograsp_sdk.physics.outcome import LOST_CONTACT, lost_contact
 from cotograsp_sdk.physics.protocol import DIRECTIONS, PROTOCOLS, Protocol
 from cotograsp_sdk.record import GraspRecord, SimulationRecord
 from cotograsp_sdk.tolerances import CLOSING_REACH_M
@@ -492,8 +492,8 @@ class HandSimulator:
         protocol's. A list given as `trace` receives TraceFrames as the run goes (reading the
         state only: the outcome is the same with or without it). pushes False: stop after the
         settling (the approach, closing and settling are the same steps as a full run's); success
-        then says whether the hand still touches the object (physics/outcome.py
-        untouched_after_closing)."""
+        then says whether the closing kept the object: touched, and moved less than the push test's
+        limit (physics/outcome.py lost_contact)."""
         closing = closing or proto.closing
         t0 = time.perf_counter()
         if initial_penetration_m > proto.max_initial_penetration_m:
@@ -576,8 +576,8 @@ class HandSimulator:
         res.touching_fingers = sum(1 for links, _ in self.fingers if touched & set(links))
         res.penetration_m = max([-cp[8] for cp in contacts] + [0.0])
         if not pushes:
-            res.success = not untouched_after_closing(res)
-            res.reason = "touched after closing" if res.success else LOST_CONTACT
+            res.success = not lost_contact(res, proto)
+            res.reason = "kept after closing" if res.success else LOST_CONTACT
             res.wall_s = time.perf_counter() - t0
             return res
         for d in DIRECTIONS:

@@ -35,9 +35,10 @@ class SynthesisOptions(BaseModel):
                                                             "overlapping at their ends (kinematics/surface.py)")
     closing_check: bool = Field(True, description="simulate each grasp that passes the final check through the "
                                                   "physics check's approach, closing and settling under the strict "
-                                                  "preset (no pushes); grasps the hand still touches after the "
-                                                  "closing come first, those it lost only when the search ends "
-                                                  "with too few (checks.closing_check False); 0.2-0.6 s per grasp "
+                                                  "preset (no pushes); grasps the closing keeps (still touched, "
+                                                  "moved < 2 cm) come first, those it lost only when the search "
+                                                  "ends with too few (checks.closing_check False; the touched "
+                                                  "ones first); 0.2-0.6 s per grasp "
                                                   "checked. First 10 dev objects: strict SR 71.0 -> 82.0 % "
                                                   "(Allegro), 40.5 -> 53.3 % (Shadow), the same grasps found, "
                                                   "4-10 % (Allegro) and 30-65 % (Shadow) more time per grasp "

@@ -27,6 +27,7 @@ from cotograsp_sdk.network.universal import UNIVERSAL
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import GraspObject
 from cotograsp_sdk.physics.protocol import PROTOCOLS
+from cotograsp_sdk.physics.outcome import untouched_after_closing
 from cotograsp_sdk.record import Checks, GraspFile, GraspRecord, GraspedObject, RecognitionRecord
 from cotograsp_sdk.synthesis.adam import Adam
 from cotograsp_sdk.synthesis.energy import HANDPRINT_STRIDE, ContactTargets, GraspEnergy
@@ -194,9 +195,9 @@ class GraspSynthesizer:
                 if opt.final_check and not record.checks.final_check:
                     continue
                 if opt.closing_check:
-                    record = self._closing_checked(record, obj, geo, stats)
+                    record, touched = self._closing_checked(record, obj, geo, stats)
                     if not record.checks.closing_check:
-                        lost_in_closing.append((record, optimised[i]))
+                        lost_in_closing.append((not touched, record, optimised[i]))
                         continue
                 chosen.append((record, optimised[i]))
             # the closing check's own seconds are its stage's, not recognition's
@@ -205,9 +206,11 @@ class GraspSynthesizer:
             if progress is not None:
                 progress(len(found), num)
         if len(found) < num and lost_in_closing:
-            # The search is over with too few grasps that the closing kept: the others, best
-            # first, rather than none (their checks.closing_check says False).
-            found += self._kept(lost_in_closing[:num - len(found)], geo, obj, stats)
+            # The search is over with too few grasps that the closing kept: the others rather than
+            # none (their checks.closing_check says False), those the hand still touched first
+            # (they held under strict 39-69 % of the time, the untouched never), then best ranked.
+            lost_in_closing.sort(key=lambda lost: lost[0])  # stable: the ranking order within each
+            found += self._kept([(r, c) for _, r, c in lost_in_closing[:num - len(found)]], geo, obj, stats)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -435,20 +438,22 @@ class GraspSynthesizer:
         stats.timings_s["recognition"] += time.perf_counter() - t
         return self._squeezed([r for r, _ in pairs], [c for _, c in pairs], geo, stats)
 
-    def _closing_checked(self, record: GraspRecord, obj, geo, stats) -> GraspRecord:
-        """The record with checks.closing_check: whether the hand still touches the object after the
-        physics check's approach, closing and settling under the strict preset (the headline's
-        friction 0.6), no pushes (physics/outcome.py untouched_after_closing). The same steps from
-        the same joints and pose as `coto bench`'s strict simulation of the record."""
+    def _closing_checked(self, record: GraspRecord, obj, geo, stats) -> tuple[GraspRecord, bool]:
+        """The record with checks.closing_check: whether the physics check's approach, closing and
+        settling under the strict preset (the headline's friction 0.6), no pushes, kept the object:
+        still touched and moved less than the push test's 2 cm (physics/outcome.py lost_contact).
+        The same steps from the same joints and pose as `coto bench`'s strict simulation of the
+        record. Also whether the hand still touched the object at all (refused grasps' order)."""
         t = time.perf_counter()
         q = record.q(self.hand)
         # q as the squeezed joints too (not computed yet): strict's balanced closing does not read them
-        kept = self._probe_client().run(q, q, record.T_palm_objectcentred(obj), geo, PROTOCOLS["strict"],
-                                        record.max_penetration_mm / 1000.0, pushes=False).success
+        sim = self._probe_client().run(q, q, record.T_palm_objectcentred(obj), geo, PROTOCOLS["strict"],
+                                       record.max_penetration_mm / 1000.0, pushes=False)
         stats.closing_checks += 1
-        stats.closing_passed += kept
+        stats.closing_passed += sim.success
         stats.timings_s["closing_check"] += time.perf_counter() - t
-        return record.model_copy(update={"checks": record.checks.model_copy(update={"closing_check": kept})})
+        checks = record.checks.model_copy(update={"closing_check": sim.success})
+        return record.model_copy(update={"checks": checks}), not untouched_after_closing(sim)
 
     def _with_stability(self, record: GraspRecord, c: OptimisedCandidate, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and
