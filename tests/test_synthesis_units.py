@@ -317,11 +317,11 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
 
 
 def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_only_when_none_is():
-    """Shadow on the toy cylinder (seed 2): for M12 the first two grasps through the final check
-    are left untouched by strict's closing, the third is touched and is the one returned; for M7
-    the only one is left untouched and is returned, marked so."""
+    """Shadow on the toy cylinder (seed 2): for M12 strict's closing loses the first two grasps
+    through the final check and keeps the third, the one returned; for M7 it loses the only one,
+    which is returned, marked so."""
     from cotograsp_sdk.objects.sets import object_set
-    from cotograsp_sdk.physics.outcome import untouched_after_closing
+    from cotograsp_sdk.physics.outcome import lost_contact
     from cotograsp_sdk.physics.protocol import protocol
     from cotograsp_sdk.physics.simulate import HandSimulator
     from cotograsp_sdk.synthesis.options import SynthesisOptions
@@ -340,7 +340,7 @@ def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_on
         # the closing-only run's: test_physics).
         closing = sim.run(g.q(hand), g.q(hand), g.T_palm_objectcentred(obj), geo, strict, g.max_penetration_mm / 1000,
                           pushes=False)
-        assert untouched_after_closing(closing) is not kept
+        assert lost_contact(closing, strict) is not kept and closing.success is kept
 
 
 def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):
