@@ -38,11 +38,11 @@ class SynthesisOptions(BaseModel):
                                                   "preset (no pushes); grasps the closing keeps (still touched, "
                                                   "moved < 2 cm) come first, those it lost only when the search "
                                                   "ends with too few (checks.closing_check False; the touched "
-                                                  "ones first); 0.2-0.6 s per grasp "
-                                                  "checked. First 10 dev objects: strict SR 71.0 -> 82.0 % "
-                                                  "(Allegro), 40.5 -> 53.3 % (Shadow), the same grasps found, "
-                                                  "4-10 % (Allegro) and 30-65 % (Shadow) more time per grasp "
-                                                  "(docs/results.md); not in the paper")
+                                                  "ones first); 0.2-0.6 s per grasp checked. First 10 dev "
+                                                  "objects x every topology: strict SR 71.0 -> 84.0 % (Allegro), "
+                                                  "40.5 -> 58.1 % (Shadow), the same grasps found; 19 % (Allegro) "
+                                                  "and 59 % (Shadow) more time per grasp (docs/results.md); not "
+                                                  "in the paper")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
