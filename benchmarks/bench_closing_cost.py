@@ -27,6 +27,8 @@ def hand_rows(hand_name: str) -> dict:
     import torch
 
     from cotograsp_sdk.hand import load_hand
+    from cotograsp_sdk.metrics.cells import Cell
+    from cotograsp_sdk.metrics.stage_rates import stage_seconds_per_grasp
     from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.sets import object_set
     from cotograsp_sdk.synthesis.options import SynthesisOptions
@@ -36,8 +38,8 @@ def hand_rows(hand_name: str) -> dict:
     hand = load_hand(hand_name)
     synths = {"closing check": GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True)),
               "no closing check": GraspSynthesizer(hand, options=SynthesisOptions(closing_check=False))}
-    totals = {k: {"requested": 0, "found": 0, "wall_s": 0.0, "stages_s": {}, "closing_checks": 0, "closing_passed": 0}
-              for k in synths}
+    cells: dict[str, list[Cell]] = {k: [] for k in synths}
+    wall_s = dict.fromkeys(synths, 0.0)
     refs = {r.name: r for r in object_set("dev")}
     for name in CELL_OBJECTS:
         obj = refs[name].load()
@@ -50,25 +52,20 @@ def hand_rows(hand_name: str) -> dict:
                 t = time.perf_counter()
                 try:
                     res = synth.run(obj, topology, num=1, seed=0, geometry=geo)
-                    found, stats = len(res.grasps), res.stats
+                    grasps, stats = tuple(res.grasps), res.stats
                 except NoGraspFound as err:
-                    found, stats = 0, err.stats
-                tot = totals[setting]
-                tot["requested"] += 1
-                tot["found"] += found
-                tot["wall_s"] += time.perf_counter() - t
-                tot["closing_checks"] += stats.closing_checks
-                tot["closing_passed"] += stats.closing_passed
-                for stage, s in stats.timings_s.items():
-                    tot["stages_s"][stage] = tot["stages_s"].get(stage, 0.0) + s
-                print(hand_name, name, topology, setting, found, round(time.perf_counter() - t, 2), flush=True)
+                    grasps, stats = (), err.stats
+                wall_s[setting] += time.perf_counter() - t
+                cells[setting].append(Cell(hand_name, name, topology, 1, grasps, stats))
+                print(hand_name, name, topology, setting, len(grasps), round(time.perf_counter() - t, 2), flush=True)
     out = {}
-    for setting, tot in totals.items():
-        n = max(tot["found"], 1)
-        out[setting] = {"requested": tot["requested"], "found": tot["found"],
-                        "s_per_found_grasp": round(tot["wall_s"] / n, 3),
-                        "stage_s_per_found_grasp": {k: round(v / n, 3) for k, v in tot["stages_s"].items()},
-                        "closing_checks": tot["closing_checks"], "closing_passed": tot["closing_passed"]}
+    for setting, mine in cells.items():
+        found = sum(len(c.grasps) for c in mine)
+        out[setting] = {"requested": len(mine), "found": found,
+                        "s_per_found_grasp": round(wall_s[setting] / max(found, 1), 3),
+                        "stage_s_per_found_grasp": {k: round(v, 3) for k, v in stage_seconds_per_grasp(mine).items()},
+                        "closing_checks": sum(c.stats.closing_checks for c in mine),
+                        "closing_passed": sum(c.stats.closing_passed for c in mine)}
     return out
 
 
