@@ -70,6 +70,10 @@ def test_bench_bad_input(capsys, tmp_path):
     with pytest.raises(SystemExit) as exit_info:  # a usage error: argparse exits 2
         run_cli(capsys, "bench", "--hand", "allegro", "--protocol", "gentle", "--out", str(tmp_path))
     assert exit_info.value.code == 2 and "unknown protocol 'gentle'; valid: cotograsp, strict" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:  # the ablation renamed when the closing check became the default
+        run_cli(capsys, "bench", "--hand", "allegro", "--ablation", "closing-check", "--out", str(tmp_path))
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and "invalid choice: 'closing-check'" in err and "'no-closing-check'" in err
     code, _, err = run_cli(capsys, "bench", "--hand", "nohand", "--out", str(tmp_path))
     assert code == 1 and "unknown hand 'nohand'" in err
     code, _, err = run_cli(capsys, "bench", "--compare", str(tmp_path), str(tmp_path))
