@@ -88,6 +88,7 @@ ABLATIONS: dict[str, dict] = {
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
     "no-closing-check": {"closing_check": False},
+    "pose-budget-30": {"pose_budget": 30},
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
