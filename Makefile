@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml embodiments/shadow/pyproject.toml embodiments/allegro/p
 # hand, rendered, then checked in PyBullet under the strict (headline) preset.
 demo: setup
 	$(BIN)/coto embodiment list
-	$(BIN)/coto grasp --hand allegro --topology M3 --num 2 --seed 0 --pose-budget 30 --out out/allegro_M3.json --render out/allegro_M3.png
+	$(BIN)/coto grasp --hand allegro --topology M3 --num 2 --seed 0 --out out/allegro_M3.json --render out/allegro_M3.png
 	$(BIN)/coto simulate out/allegro_M3.json --protocol strict
 
 test: setup

@@ -317,9 +317,10 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
 
 
 def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_only_when_none_is():
-    """Shadow on the toy cylinder (seed 2): for M12 strict's closing loses the first two grasps
-    through the final check and keeps the third, the one returned; for M7 it loses the only one,
-    which is returned, marked so."""
+    """Shadow on the toy cylinder (seed 2, 10 poses per grasp: the default until 30 found M7 one
+    the closing keeps): for M12 strict's closing loses the first two grasps through the final
+    check and keeps the third, the one returned; for M7 it loses the only one, which is returned,
+    marked so."""
     from cotograsp_sdk.objects.sets import object_set
     from cotograsp_sdk.physics.outcome import lost_contact
     from cotograsp_sdk.physics.protocol import protocol
@@ -330,7 +331,7 @@ def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_on
     hand, strict = load_hand("shadow"), protocol("strict")
     obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
     geo = ObjectGeometry(obj)
-    synth, sim = GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True)), HandSimulator(hand)
+    synth, sim = GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True, pose_budget=10)), HandSimulator(hand)
     for topology, checked, kept in (("M12", 3, True), ("M7", 1, False)):
         result = synth.run(obj, topology, num=1, seed=2, geometry=geo)
         (g,) = result.grasps

@@ -11,8 +11,13 @@ from cotograsp_sdk.device import DEVICE_PATTERN
 
 #: z draws per pose before a new pose is sampled (paper: up to 20 resamples).
 DEFAULT_RESAMPLE_BUDGET = 20
-#: Poses tried per requested grasp before the run gives up on it.
-DEFAULT_POSE_BUDGET = 10
+#: Poses tried per requested grasp before the run gives up on it. 30, not 10: with the closing
+#: check, a search whose 10 poses gave no grasp the closing kept returned one it lost (Shadow:
+#: 60 of 200 on the first 10 dev objects x every topology, 33 of them untouched, none of which
+#: held under strict). At 30 on those cells: strict 58.1 -> 71.9 % (Shadow), 84.0 -> 87.5 %
+#: (Allegro), found 200 -> 210 and 196 -> 199; searches that find their grasps early stop as
+#: before (docs/results.md).
+DEFAULT_POSE_BUDGET = 30
 
 
 class SynthesisOptions(BaseModel):
@@ -88,7 +93,7 @@ ABLATIONS: dict[str, dict] = {
     "no-stable-targets": {"stable_targets": False},
     "wrench-energy": {"wrench_energy": True},
     "no-closing-check": {"closing_check": False},
-    "pose-budget-30": {"pose_budget": 30},
+    "pose-budget-10": {"pose_budget": 10},  # the default until 2026-12-25
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},
