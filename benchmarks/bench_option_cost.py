@@ -141,10 +141,11 @@ def main() -> None:
 
     if args.merge:
         parts = [json.loads(p.read_text()) for p in args.merge]
-        result = {**parts[0], "shard": None, "rows": merged(parts), "merged_from": [str(p) for p in args.merge]}
+        # file names only: a result names no machine's paths (tests/test_packaging.py)
+        result = {**parts[0], "shard": None, "rows": merged(parts), "merged_from": [p.name for p in args.merge]}
     else:
         cells = run_cells(args.run, args.shard) if args.run else fixed_cells(args.hands.split(","))
-        result = {"cells": str(args.run) if args.run else {"objects": list(CELL_OBJECTS),
+        result = {"cells": f"bench run {args.run.name}" if args.run else {"objects": list(CELL_OBJECTS),
                                                            "topologies": list(CELL_TOPOLOGIES), "num": 1, "seed": 0},
                   "shard": args.shard if args.run else None, "ablations": args.ablations.split(","),
                   "machine": platform.processor() or platform.machine(), "threads": 1,
