@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from cotograsp_sdk.errors import CotoError
+from cotograsp_sdk.objects.sets import OBJECT_FORMS
 from cotograsp_sdk.render.styles import STYLES
 from cotograsp_sdk.synthesis.options import SynthesisOptions
 from cotograsp_cli.common import COMMAND_HELP, add_device_flag, add_json_flag, add_protocol_flag, option_default, option_help, print_json
@@ -29,7 +30,7 @@ def register(sub) -> None:
     p = sub.add_parser("grasp", help=COMMAND_HELP["grasp"])
     p.add_argument("--hand", required=True)
     p.add_argument("--topology", required=True, help="M3, m3 or a Feix number like F24")
-    p.add_argument("--object", help="mesh, object URDF or point cloud (default: the bundled mug)")
+    p.add_argument("--object", help=f"{OBJECT_FORMS} (default: the bundled mug)")
     p.add_argument("--scale", type=float, help="multiply the object's coordinates by this")
     p.add_argument("--size", type=float, help="rescale the object so its largest extent is this (m)")
     p.add_argument("--num", type=int, default=1, help="grasps to synthesise (default: 1)")
@@ -72,32 +73,36 @@ def options_from(args) -> SynthesisOptions:
 
 
 def cmd_grasp(args) -> int:
-    from cotograsp_sdk.grasp_file import write_grasp_file
-    from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.io import ensure_writable
-    from cotograsp_sdk.objects.loading import load_object
-    from cotograsp_sdk.objects.sets import object_set
-    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, grasp_file_for
+    from cotograsp_sdk.objects.sets import object_ref, object_set
+    from cotograsp_sdk.plugins.registry import embodiment_of
+    from cotograsp_sdk.topology.templates import topologies_of
 
+    # Bad input fails here, before torch, the hand and the network load (seconds).
     if args.num < 1:
         raise CotoError(f"--num must be at least 1, got {args.num}")
     if args.seed < 0:
         raise CotoError(f"--seed must be >= 0, got {args.seed}")
-    options = options_from(args)
+    embodiment = embodiment_of(args.hand)
+    topologies_of(embodiment).get(args.topology)  # an unknown or unsupported topology
+    ref = object_ref(args.object) if args.object else object_set("default")[0]
     out = Path(args.out)
     if out.is_dir():
         raise CotoError(f"--out {out} is a folder; give a file name like grasps.json")
     ensure_writable(out)
     if args.render:
         ensure_writable(args.render)
-    hand = load_hand(args.hand)
-    hand.topology(args.topology)  # an unknown or unsupported topology fails before any work
-    if args.object:
-        obj = load_object(args.object, scale=args.scale, target_size_m=args.size)
-    else:  # the bundled object, at its own size unless --scale or --size says otherwise
-        ref = object_set("default")[0]
-        sized = args.scale is not None or args.size is not None
-        obj = load_object(ref.path, scale=args.scale, target_size_m=args.size) if sized else ref.load()
+    options = options_from(args)
+
+    from cotograsp_sdk.grasp_file import write_grasp_file
+    from cotograsp_sdk.hand import Hand
+    from cotograsp_sdk.objects.loading import load_object
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, grasp_file_for
+
+    hand = Hand(embodiment)
+    # The object at its own (or its set's) size unless --scale or --size says otherwise.
+    sized = args.scale is not None or args.size is not None
+    obj = load_object(ref.path, scale=args.scale, target_size_m=args.size) if sized else ref.load()
     synth = GraspSynthesizer(hand, args.weights, options=options)
     t0 = time.perf_counter()
     bar = None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import load_object
-from cotograsp_sdk.objects.sets import SETS, object_set
+from cotograsp_sdk.objects.sets import OBJECT_FORMS, SETS, object_ref, object_set
 from cotograsp_cli.common import COMMAND_HELP, add_json_flag, print_json, table
 
 
@@ -16,7 +16,7 @@ def register(sub) -> None:
     add_json_flag(q)
     q.set_defaults(func=cmd_list)
     q = s.add_parser("show", help="extents, watertightness, convexity, SDF grid, cache path of an object")
-    q.add_argument("path", help="a mesh, object URDF or point cloud, or SET:NAME (e.g. dev:mug)")
+    q.add_argument("path", help=OBJECT_FORMS)
     q.add_argument("--scale", type=float, help="multiply the file's coordinates by this")
     q.add_argument("--size", type=float, help="rescale so the largest extent is this many metres")
     add_json_flag(q)
@@ -42,16 +42,8 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    if ":" in args.path and args.path.split(":", 1)[0] in SETS:
-        set_name, name = args.path.split(":", 1)
-        ref = next((r for r in object_set(set_name) if r.name == name), None)
-        if ref is None:
-            from cotograsp_sdk.errors import UnknownNameError
-
-            raise UnknownNameError(f"no object {name!r} in set {set_name!r}; see `coto objects list {set_name}`")
-        obj = load_object(ref.path, scale=args.scale or ref.scale, target_size_m=args.size or ref.target_size_m)
-    else:
-        obj = load_object(args.path, scale=args.scale, target_size_m=args.size)
+    ref = object_ref(args.path)
+    obj = load_object(ref.path, scale=args.scale or ref.scale, target_size_m=args.size or ref.target_size_m)
     info = ObjectGeometry(obj).info()
     if args.json:
         print_json(info)

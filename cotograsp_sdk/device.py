@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import copy
 import re
-
-import torch
+from typing import TYPE_CHECKING
 
 from cotograsp_sdk.errors import CotoError
+
+if TYPE_CHECKING:
+    import torch
 
 #: What a device name may be: the CPU or a CUDA GPU, optionally by index.
 DEVICE_PATTERN = r"^(cpu|cuda(:\d+)?)$"
@@ -27,6 +29,8 @@ def torch_device(name: str, flag: str = "--device") -> torch.device:
     cpu, cuda, cuda:N or this torch build sees no such GPU."""
     if not isinstance(name, str) or not re.match(DEVICE_PATTERN, name):
         raise CotoError(f"{flag} must be cpu, cuda or cuda:N, got {name!r}")
+    import torch  # here, not at the top: the CLI's option models read DEVICE_PATTERN before torch is needed
+
     device = torch.device(name)
     if device.type == "cuda":
         if not torch.cuda.is_available():
@@ -49,6 +53,8 @@ def on_device(holder, device: torch.device):
 
 
 def _moved(value, device: torch.device):
+    import torch
+
     if torch.is_tensor(value):
         return value.to(device)
     if isinstance(value, tuple):

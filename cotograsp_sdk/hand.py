@@ -21,13 +21,13 @@ import numpy as np
 import torch
 import trimesh
 
-from cotograsp_sdk.embodiment.loading import Embodiment, load_embodiment
+from cotograsp_sdk.embodiment.loading import Embodiment
 from cotograsp_sdk.handprint.fingerprint import fingerprint
 from cotograsp_sdk.handprint.handprint import BACKGROUND, DEFAULT_NUM_POINTS, Handprint, load_or_build_handprint
 from cotograsp_sdk.handprint.workspace import Workspace, WorkspaceParams, load_or_build_workspace
 from cotograsp_sdk.kinematics.hand_model import HandModel
 from cotograsp_sdk.kinematics.surface import SelfCollision, even_surface_samples, link_meshes
-from cotograsp_sdk.plugins.registry import get_embodiment
+from cotograsp_sdk.plugins.registry import embodiment_of
 from cotograsp_sdk.topology.recognition import Recognition, observed_zones, recognise, touching
 from cotograsp_sdk.topology.templates import HandTopologies, HandTopology, topologies_of
 from cotograsp_sdk.tolerances import CONTACT_DISTANCE_M
@@ -166,6 +166,4 @@ class Hand:
 
 def load_hand(name_or_path: str, **kwargs) -> Hand:
     """A hand by registered name, or from a YAML path (not registered)."""
-    if name_or_path.endswith((".yaml", ".yml")):
-        return Hand(load_embodiment(name_or_path), **kwargs)
-    return Hand(get_embodiment(name_or_path), **kwargs)
+    return Hand(embodiment_of(name_or_path), **kwargs)

@@ -13,7 +13,7 @@ import trimesh
 from cotograsp_sdk.errors import CotoError
 from cotograsp_sdk.objects.geometry import ObjectGeometry
 from cotograsp_sdk.objects.loading import MAX_FACES, load_object
-from cotograsp_sdk.objects.sets import object_set, pybullet_data_dir, resolve_objects
+from cotograsp_sdk.objects.sets import object_ref, object_set, pybullet_data_dir, resolve_objects
 from helpers import run_cli
 
 #: Grid resolution for tests (coarser than the default 64, for speed).
@@ -192,6 +192,20 @@ def test_huge_mesh_is_decimated_not_hung(tmp_path):
     m.export(tmp_path / "huge.stl")
     obj = load_object(tmp_path / "huge.stl")
     assert len(obj.mesh.faces) <= MAX_FACES * 1.01
+
+
+def test_one_object_by_set_name_portable_path_or_file(tmp_path):
+    duck = object_ref("dev:duck")
+    assert duck.name == "duck" and duck.target_size_m == 0.1 and duck.path.is_file()
+    mug = object_ref("pybullet_data:objects/mug.obj")
+    assert mug.path == pybullet_data_dir() / "objects" / "mug.obj"
+    assert resolve_objects("dev:mug") == [object_set("dev")[0]]  # the set's own entry, with its scale
+    with pytest.raises(CotoError, match="file not found; give .*SET:NAME"):
+        object_ref(str(tmp_path / "cup.obj"))
+    with pytest.raises(CotoError, match="not a file"):
+        object_ref(str(tmp_path))
+    with pytest.raises(CotoError, match="no object 'cup' in set 'dev'"):
+        object_ref("dev:cup")
 
 
 def test_objects_cli(capsys):

@@ -9,8 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import trimesh
-
 from cotograsp_sdk.errors import CotoError, UnknownNameError
 from cotograsp_sdk.io import atomic_write
 from cotograsp_sdk.paths import cache_dir
@@ -46,6 +44,8 @@ def _random_urdfs(lo: int, hi: int) -> list[ObjectRef]:
 
 
 def _primitives() -> list[ObjectRef]:
+    import trimesh  # here: naming an object (object_ref) should not wait for it
+
     folder = cache_dir() / "primitives"
     shapes = {
         "box": lambda: trimesh.creation.box(extents=(0.06, 0.05, 0.08)),
@@ -88,12 +88,37 @@ def object_set(name: str) -> list[ObjectRef]:
     return SETS[name][1]()
 
 
+#: How to name one object, for messages that say what would be valid.
+OBJECT_FORMS = ("a mesh, object URDF or point-cloud file, SET:NAME for an object of a named set (e.g. dev:duck; "
+                "`coto objects list SET`), or pybullet_data:PATH inside the pybullet wheel's data")
+
+
+def object_ref(spec: str) -> ObjectRef:
+    """One object named as OBJECT_FORMS says: SET:NAME (with the set's scale), a portable
+    pybullet_data:/coto_cache: path, or a file. Only the name is checked (the set's member or
+    the file's existence), so a command fails on a bad name before loading anything heavy."""
+    set_name, sep, name = spec.partition(":")
+    if sep and set_name in SETS:
+        ref = next((r for r in object_set(set_name) if r.name == name), None)
+        if ref is None:
+            raise UnknownNameError(f"object {spec!r}: no object {name!r} in set {set_name!r}; "
+                                   f"see `coto objects list {set_name}`")
+        return ref
+    path = local_path(spec)
+    if not path.is_file():
+        raise CotoError(f"object {spec!r}: {'not a file' if path.exists() else 'file not found'}; give {OBJECT_FORMS}")
+    return ObjectRef(path.stem, path)
+
+
 def resolve_objects(spec: str, limit: int | None = None) -> list[ObjectRef]:
-    """A set name, a folder of meshes, a text file of paths (one per line), or one file."""
+    """A set name, a folder of meshes, a text file of paths (one per line), or one object
+    (object_ref)."""
     if spec in SETS:
         refs = object_set(spec)
+    elif ":" in spec and spec.partition(":")[0] in SETS:
+        refs = [object_ref(spec)]
     else:
-        p = Path(spec)
+        p = local_path(spec)
         if p.is_dir():
             refs = [ObjectRef(f.stem, f) for f in sorted(p.iterdir()) if f.suffix.lower() in
                     {".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".urdf", ".npy", ".npz"}]
@@ -103,7 +128,8 @@ def resolve_objects(spec: str, limit: int | None = None) -> list[ObjectRef]:
         elif p.is_file():
             refs = [ObjectRef(p.stem, p)]
         else:
-            raise CotoError(f"objects {spec!r}: not a set ({', '.join(SETS)}), a folder, a .txt list or a file")
+            raise CotoError(f"objects {spec!r}: not a set ({', '.join(SETS)}), a folder, a .txt list of paths, "
+                            f"or {OBJECT_FORMS}")
     if limit is not None and limit < 1:
         raise CotoError(f"limit must be at least 1, got {limit}")
     return refs[:limit] if limit else refs

@@ -135,6 +135,14 @@ def get_embodiment(name: str) -> Embodiment:
     return get_registry().get(name)
 
 
+def embodiment_of(name_or_path: str) -> Embodiment:
+    """A hand's embodiment by registered name, or from a YAML path (not registered); without
+    loading torch, so a command can check a hand and a topology name before it does."""
+    if name_or_path.endswith((".yaml", ".yml")):
+        return load_embodiment(name_or_path)
+    return get_embodiment(name_or_path)
+
+
 def install_local(emb: Embodiment, files: list[Path], finish: Callable[[Path], object] | None = None) -> Path:
     """Copy a validated hand's YAML and the files it needs into the local store.
 
