@@ -80,12 +80,12 @@ def add_device_flag(p) -> None:
 def checked_device(name: str) -> str:
     """`name` when it is a valid SynthesisOptions.device that this machine has, else a CotoError
     naming --device and what would be valid: checked before anything loads or runs."""
-    from cotograsp_sdk.device import torch_device
+    from cotograsp_sdk.device import check_device
     from cotograsp_sdk.options import validated
     from cotograsp_sdk.synthesis.options import SynthesisOptions
 
     validated(SynthesisOptions, {"device": name}, flag=lambda f: "--" + f)
-    torch_device(name)
+    check_device(name)
     return name
 
 

@@ -61,14 +61,13 @@ def register(sub) -> None:
 
 
 def options_from(args) -> SynthesisOptions:
+    from cotograsp_sdk.device import check_device
     from cotograsp_sdk.options import validated
-
-    from cotograsp_sdk.device import torch_device
 
     fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "network", "pose_budget",
                                             "resample_budget", "device")}
     options = validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
-    torch_device(options.device)  # a GPU asked for must exist before anything is loaded
+    check_device(options.device)  # a GPU asked for must exist before anything is loaded
     return options
 
 

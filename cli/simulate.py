@@ -19,13 +19,13 @@ def register(sub) -> None:
 
 def cmd_simulate(args) -> int:
     from cotograsp_sdk.grasp_file import check_for_hand, read_grasp_file, write_grasp_file
-    from cotograsp_sdk.hand import load_hand
-    from cotograsp_sdk.physics.batch import simulate_grasps
-
     from cotograsp_sdk.io import ensure_writable
 
     ensure_writable(args.out or args.grasps)  # before minutes of simulation
-    grasp_file = read_grasp_file(args.grasps)
+    grasp_file = read_grasp_file(args.grasps)  # a bad file fails before torch and PyBullet load
+    from cotograsp_sdk.hand import load_hand
+    from cotograsp_sdk.physics.batch import simulate_grasps
+
     check_for_hand(grasp_file, load_hand(grasp_file.hand), f"grasp file {args.grasps}")
     results = simulate_grasps(grasp_file, Path(args.grasps).resolve().parent, args.protocol, args.workers)
     for g, r in zip(grasp_file.grasps, results):

@@ -87,13 +87,14 @@ def cmd_show(args) -> int:
 
 def cmd_classify(args) -> int:
     from cotograsp_sdk.grasp_file import check_for_hand, read_grasp_file, write_grasp_file
+
+    grasp_file = read_grasp_file(args.grasps)  # a bad file fails before torch loads
     from cotograsp_sdk.hand import load_hand
     from cotograsp_sdk.objects.geometry import ObjectGeometry
     from cotograsp_sdk.objects.loading import load_object
     from cotograsp_sdk.physics.batch import object_path
     from cotograsp_sdk.record import RecognitionRecord
 
-    grasp_file = read_grasp_file(args.grasps)
     hand = load_hand(grasp_file.hand)
     check_for_hand(grasp_file, hand, f"grasp file {args.grasps}")
     obj = load_object(object_path(grasp_file, Path(args.grasps).resolve().parent), total_scale=grasp_file.object.scale)

@@ -52,6 +52,7 @@ def register(sub) -> None:
 
 
 def _check(args) -> None:
+    _hand_names(args)  # a misnamed hand first: the device check below loads torch
     if args.store_samples is None:
         args.store_samples = FINE_TUNE_STORE_SAMPLES if args.init_from else DEFAULT_STORE_SAMPLES
     for flag, value, low in (("--steps", args.steps, 1), ("--eval-every", args.eval_every, 1), ("--nproc", args.nproc, 1),
@@ -69,9 +70,9 @@ def _check(args) -> None:
         raise CotoError(f"--realising-fraction must be in [0, 1], got {args.realising_fraction}")
     if args.threads is not None and args.threads < 1:
         raise CotoError(f"--threads must be at least 1, got {args.threads}")
-    from cotograsp_sdk.device import torch_device
+    from cotograsp_sdk.device import check_device
 
-    torch_device(args.device)  # cpu, cuda or cuda:N, and that GPU exists
+    check_device(args.device)  # cpu, cuda or cuda:N, and that GPU exists
 
 
 def cmd_train(args) -> int:
@@ -131,6 +132,10 @@ def _hand_names(args) -> list[str]:
         raise CotoError(f"--hand {args.hand!r}: name a hand, or several separated by commas")
     if args.variants and any(n.endswith((".yaml", ".yml")) for n in names):
         raise CotoError("--variants: name installed hands in --hand (variants are made of registered hands)")
+    from cotograsp_sdk.plugins.registry import embodiment_of
+
+    for name in names:
+        embodiment_of(name)  # a misnamed hand fails before torch loads
     return names
 
 

@@ -22,8 +22,6 @@ def register(sub) -> None:
 def cmd_view(args) -> int:
     from pathlib import Path
 
-    from cotograsp_sdk.viewer.serve import serve
-
     if (args.grasps is None) == (args.hand is None):
         raise CotoError("give a grasp file or --hand NAME (one of them)")
     if args.hand and args.sim:
@@ -33,15 +31,21 @@ def cmd_view(args) -> int:
     if args.stop_after is not None and not args.stop_after > 0:
         raise CotoError(f"--stop-after {args.stop_after}: use a positive number of seconds")
     if args.hand:
-        from cotograsp_sdk.hand import load_hand
-        from cotograsp_sdk.viewer.hand_view import HandView
+        from cotograsp_sdk.plugins.registry import embodiment_of
 
-        hand = load_hand(args.hand)
+        embodiment = embodiment_of(args.hand)  # a misnamed hand fails before torch loads
+        from cotograsp_sdk.hand import Hand
+        from cotograsp_sdk.viewer.hand_view import HandView
+        from cotograsp_sdk.viewer.serve import serve
+
+        hand = Hand(embodiment)
         return serve(lambda server: HandView(server, hand), args.host, args.port, args.stop_after)
     from cotograsp_sdk.grasp_file import read_grasp_file
-    from cotograsp_sdk.viewer.grasp_view import GraspFileView
 
     path = Path(args.grasps)
     read_grasp_file(path)  # a bad file fails before the server starts
+    from cotograsp_sdk.viewer.grasp_view import GraspFileView
+    from cotograsp_sdk.viewer.serve import serve
+
     return serve(lambda server: GraspFileView(server, path, args.protocol if args.sim else None), args.host, args.port,
                  args.stop_after)

@@ -24,22 +24,31 @@ if TYPE_CHECKING:
 DEVICE_PATTERN = r"^(cpu|cuda(:\d+)?)$"
 
 
-def torch_device(name: str, flag: str = "--device") -> torch.device:
-    """The torch.device `name` names, or a CotoError naming `flag` when the name is not one of
-    cpu, cuda, cuda:N or this torch build sees no such GPU."""
+def check_device(name: str, flag: str = "--device") -> None:
+    """A CotoError naming `flag` when `name` is not one of cpu, cuda, cuda:N or this torch build
+    sees no such GPU. The CPU needs no check, and no torch: a command checks its --device among
+    its other flags, before anything heavy loads."""
     if not isinstance(name, str) or not re.match(DEVICE_PATTERN, name):
         raise CotoError(f"{flag} must be cpu, cuda or cuda:N, got {name!r}")
-    import torch  # here, not at the top: the CLI's option models read DEVICE_PATTERN before torch is needed
+    if name == "cpu":
+        return
+    import torch
 
-    device = torch.device(name)
-    if device.type == "cuda":
-        if not torch.cuda.is_available():
-            raise CotoError(f"{flag} {name}: this torch build sees no CUDA GPU (torch {torch.__version__}); "
-                            f"use {flag} cpu")
-        if device.index is not None and device.index >= torch.cuda.device_count():
-            raise CotoError(f"{flag} {name}: this machine has {torch.cuda.device_count()} CUDA GPU(s), "
-                            f"cuda:0 to cuda:{torch.cuda.device_count() - 1}")
-    return device
+    if not torch.cuda.is_available():
+        raise CotoError(f"{flag} {name}: this torch build sees no CUDA GPU (torch {torch.__version__}); "
+                        f"use {flag} cpu")
+    index = torch.device(name).index
+    if index is not None and index >= torch.cuda.device_count():
+        raise CotoError(f"{flag} {name}: this machine has {torch.cuda.device_count()} CUDA GPU(s), "
+                        f"cuda:0 to cuda:{torch.cuda.device_count() - 1}")
+
+
+def torch_device(name: str, flag: str = "--device") -> torch.device:
+    """The torch.device `name` names, after check_device."""
+    check_device(name, flag)
+    import torch
+
+    return torch.device(name)
 
 
 def on_device(holder, device: torch.device):

@@ -1,5 +1,5 @@
 """The CLI's documentation and uniform conventions: docs/cli.md matches the parsers, the exit-code
-table matches errors.py, flags are spelt one way, and `coto --help` loads no heavy library."""
+table matches errors.py, flags are spelt one way, `coto --help` loads no heavy library, and bad names fail before torch loads."""
 
 from __future__ import annotations
 
@@ -73,6 +73,27 @@ def test_help_imports_no_heavy_library():
     assert out.strip() == "[]"
     res = subprocess.run([sys.executable, "-m", "cotograsp_cli.main", "--help"], capture_output=True, text=True)
     assert res.returncode == 0 and all(c in res.stdout for c in COMMANDS)
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["grasp", "--hand", "nohand", "--topology", "M3"], "unknown hand 'nohand'"),
+    (["grasp", "--hand", "shadow", "--topology", "M42"], "unknown topology 'M42'"),
+    (["grasp", "--hand", "allegro", "--topology", "M3", "--object", "nothere.obj"], "SET:NAME"),
+    (["grasp", "--hand", "allegro", "--topology", "M3", "--object", "dev:nope"], "no object 'nope' in set 'dev'"),
+    (["simulate", "nothere.json"], "grasp file nothere.json: not found"),
+    (["classify", "nothere.json"], "grasp file nothere.json: not found"),
+    (["view", "nothere.json"], "grasp file nothere.json: not found"),
+    (["view", "--hand", "nohand"], "unknown hand 'nohand'"),
+    (["train", "--hand", "allegro,nohand"], "unknown hand 'nohand'"),
+    (["dataset", "--hand", "nohand", "--objects", "dev", "--out", "nowhere"], "unknown hand 'nohand'"),
+])
+def test_a_misnamed_hand_object_or_file_fails_before_torch_loads(argv, fragment, tmp_path):
+    """It costs the user half a second, not the seconds torch, the hand and the network take to
+    load: in a fresh interpreter, the command exits 1 with its message and never imports torch."""
+    code = f"import sys; from cotograsp_cli.main import main; rc = main({argv!r}); print(rc, 'torch' in sys.modules)"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert run.stdout.split() == ["1", "False"], run.stdout + run.stderr
+    assert fragment in run.stderr, run.stderr
 
 
 @pytest.mark.parametrize("argv,code", [

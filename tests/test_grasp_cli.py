@@ -5,8 +5,6 @@ not here."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -102,21 +100,6 @@ def test_bad_grasp_input(capsys, argv, fragment, tiny_weights):
     code, _, err = run_cli(capsys, "grasp", *argv, "--weights", str(tiny_weights))
     assert code == 1 and fragment in err, err
 
-
-@pytest.mark.parametrize("argv,fragment", [
-    (["--hand", "nohand", "--topology", "M3"], "unknown hand 'nohand'"),
-    (["--hand", "shadow", "--topology", "M42"], "unknown topology 'M42'"),
-    (["--hand", "allegro", "--topology", "M3", "--object", "nothere.obj"], "SET:NAME"),
-    (["--hand", "allegro", "--topology", "M3", "--object", "dev:nope"], "no object 'nope' in set 'dev'"),
-])
-def test_bad_grasp_input_fails_before_torch_loads(argv, fragment):
-    """A misnamed hand, topology or object costs the user half a second, not the seconds torch,
-    the hand and the network take to load: in a fresh interpreter, torch is never imported."""
-    code = ("import sys; from cotograsp_cli.main import main; "
-            f"rc = main({['grasp', *argv]!r}); print(rc, 'torch' in sys.modules)")
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert run.stdout.split() == ["1", "False"], run.stdout + run.stderr
-    assert fragment in run.stderr, run.stderr
 
 
 def test_object_too_large_or_small_for_the_hand(capsys, tmp_path, tiny_weights):
