@@ -52,7 +52,10 @@ def register(sub) -> None:
 
 
 def _check(args) -> None:
-    _hand_names(args)  # a misnamed hand first: the device check below loads torch
+    from cotograsp_sdk.plugins.registry import embodiment_of
+
+    for name in _hand_names(args):
+        embodiment_of(name)  # a misnamed hand first: the device check below loads torch
     if args.store_samples is None:
         args.store_samples = FINE_TUNE_STORE_SAMPLES if args.init_from else DEFAULT_STORE_SAMPLES
     for flag, value, low in (("--steps", args.steps, 1), ("--eval-every", args.eval_every, 1), ("--nproc", args.nproc, 1),
@@ -132,10 +135,6 @@ def _hand_names(args) -> list[str]:
         raise CotoError(f"--hand {args.hand!r}: name a hand, or several separated by commas")
     if args.variants and any(n.endswith((".yaml", ".yml")) for n in names):
         raise CotoError("--variants: name installed hands in --hand (variants are made of registered hands)")
-    from cotograsp_sdk.plugins.registry import embodiment_of
-
-    for name in names:
-        embodiment_of(name)  # a misnamed hand fails before torch loads
     return names
 
 

@@ -101,7 +101,6 @@ def test_bad_grasp_input(capsys, argv, fragment, tiny_weights):
     assert code == 1 and fragment in err, err
 
 
-
 def test_object_too_large_or_small_for_the_hand(capsys, tmp_path, tiny_weights):
     big, small = tmp_path / "big.stl", tmp_path / "small.stl"
     trimesh.creation.box(extents=(0.45, 0.3, 0.3)).export(big)

@@ -206,6 +206,11 @@ def test_one_object_by_set_name_portable_path_or_file(tmp_path):
         object_ref(str(tmp_path))
     with pytest.raises(CotoError, match="no object 'cup' in set 'dev'"):
         object_ref("dev:cup")
+    # the bench's and the dataset's --objects: the same forms, and what else they take
+    with pytest.raises(CotoError, match=r"objects 'cup': not a set \(dev, .*a folder, a .txt list of paths, or .*SET:NAME"):
+        resolve_objects("cup")
+    with pytest.raises(CotoError, match="no object 'cup' in set 'dev'"):
+        resolve_objects("dev:cup")
 
 
 def test_objects_cli(capsys):

@@ -113,23 +113,20 @@ def object_ref(spec: str) -> ObjectRef:
 def resolve_objects(spec: str, limit: int | None = None) -> list[ObjectRef]:
     """A set name, a folder of meshes, a text file of paths (one per line), or one object
     (object_ref)."""
+    p = local_path(spec)
     if spec in SETS:
         refs = object_set(spec)
-    elif ":" in spec and spec.partition(":")[0] in SETS:
+    elif p.is_dir():
+        refs = [ObjectRef(f.stem, f) for f in sorted(p.iterdir()) if f.suffix.lower() in
+                {".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".urdf", ".npy", ".npz"}]
+    elif p.suffix == ".txt" and p.is_file():
+        lines = [ln.strip() for ln in p.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+        refs = [ObjectRef(Path(ln).stem, (p.parent / ln).resolve()) for ln in lines]
+    elif p.is_file() or spec.partition(":")[0] in SETS:  # one file, or SET:NAME
         refs = [object_ref(spec)]
     else:
-        p = local_path(spec)
-        if p.is_dir():
-            refs = [ObjectRef(f.stem, f) for f in sorted(p.iterdir()) if f.suffix.lower() in
-                    {".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".urdf", ".npy", ".npz"}]
-        elif p.suffix == ".txt" and p.is_file():
-            lines = [ln.strip() for ln in p.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-            refs = [ObjectRef(Path(ln).stem, (p.parent / ln).resolve()) for ln in lines]
-        elif p.is_file():
-            refs = [ObjectRef(p.stem, p)]
-        else:
-            raise CotoError(f"objects {spec!r}: not a set ({', '.join(SETS)}), a folder, a .txt list of paths, "
-                            f"or {OBJECT_FORMS}")
+        raise CotoError(f"objects {spec!r}: not a set ({', '.join(SETS)}), a folder, a .txt list of paths, "
+                        f"or {OBJECT_FORMS}")
     if limit is not None and limit < 1:
         raise CotoError(f"limit must be at least 1, got {limit}")
     return refs[:limit] if limit else refs
