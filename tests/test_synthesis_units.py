@@ -316,32 +316,35 @@ def test_final_check_keeps_only_topology_correct_shallow_grasps():
         assert worst <= FINAL_MAX_PENETRATION_M * 1000 and g.engine_self_overlap_mm <= FINAL_MAX_SELF_OVERLAP_M * 1000
 
 
-def test_the_closing_check_puts_grasps_the_closing_keeps_first_and_the_others_only_when_none_is():
-    """Shadow on the toy cylinder (seed 2, 10 poses per grasp: the default until 30 found M7 one
-    the closing keeps): for M12 strict's closing loses the first two grasps through the final
-    check and keeps the third, the one returned; for M7 it loses the only one, which is returned,
-    marked so."""
+def test_the_closing_check_returns_a_grasp_it_lost_only_when_none_is_kept_and_never_an_untouched_one():
+    """Shadow on the toy cylinder, one pose per grasp (seed 0 or 5): strict's closing keeps the one
+    M12 grasp, which is returned; it loses the one M3 grasp with the hand still touching, which is
+    returned, marked so; it leaves the one M7 grasp untouched, and nothing is returned."""
     from cotograsp_sdk.objects.sets import object_set
-    from cotograsp_sdk.physics.outcome import lost_contact
+    from cotograsp_sdk.physics.outcome import lost_contact, untouched_after_closing
     from cotograsp_sdk.physics.protocol import protocol
     from cotograsp_sdk.physics.simulate import HandSimulator
     from cotograsp_sdk.synthesis.options import SynthesisOptions
-    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer, NoGraspFound
 
     hand, strict = load_hand("shadow"), protocol("strict")
     obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
     geo = ObjectGeometry(obj)
-    synth, sim = GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True, pose_budget=10)), HandSimulator(hand)
-    for topology, checked, kept in (("M12", 3, True), ("M7", 1, False)):
-        result = synth.run(obj, topology, num=1, seed=2, geometry=geo)
+    synth, sim = GraspSynthesizer(hand, options=SynthesisOptions(closing_check=True, pose_budget=1)), HandSimulator(hand)
+    for topology, seed, kept in (("M12", 0, True), ("M3", 0, False)):
+        result = synth.run(obj, topology, num=1, seed=seed, geometry=geo)
         (g,) = result.grasps
-        assert (result.stats.closing_checks, result.stats.closing_passed) == (checked, int(kept))
+        assert (result.stats.closing_checks, result.stats.closing_passed, result.stats.closing_untouched) == (1, kept, 0)
         assert g.checks.closing_check is kept and result.stats.timings_s["closing_check"] > 0
         # The record, read back as the bench reads it, closes the same way (a full run's closing is
         # the closing-only run's: test_physics).
         closing = sim.run(g.q(hand), g.q(hand), g.T_palm_objectcentred(obj), geo, strict, g.max_penetration_mm / 1000,
                           pushes=False)
         assert lost_contact(closing, strict) is not kept and closing.success is kept
+        assert not untouched_after_closing(closing)
+    with pytest.raises(NoGraspFound, match=r"closing check 0/1 \(1 left the object untouched\)") as refused:
+        synth.run(obj, "M7", num=1, seed=5, geometry=geo)
+    assert refused.value.stats.closing_untouched == 1
 
 
 def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):

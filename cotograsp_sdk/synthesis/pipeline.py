@@ -197,7 +197,10 @@ class GraspSynthesizer:
                 if opt.closing_check:
                     record, touched = self._closing_checked(record, obj, geo, stats)
                     if not record.checks.closing_check:
-                        lost_in_closing.append((not touched, record, optimised[i]))
+                        if touched:  # an untouched grasp is never returned: none of 30 on dev held under strict
+                            lost_in_closing.append((record, optimised[i]))
+                        else:
+                            stats.closing_untouched += 1
                         continue
                 chosen.append((record, optimised[i]))
             # the closing check's own seconds are its stage's, not recognition's
@@ -206,11 +209,10 @@ class GraspSynthesizer:
             if progress is not None:
                 progress(len(found), num)
         if len(found) < num and lost_in_closing:
-            # The search is over with too few grasps that the closing kept: the others rather than
-            # none (their checks.closing_check says False), those the hand still touched first
-            # (they held under strict 39-69 % of the time, the untouched never), then best ranked.
-            lost_in_closing.sort(key=lambda lost: lost[0])  # stable: the ranking order within each
-            found += self._kept([(r, c) for _, r, c in lost_in_closing[:num - len(found)]], geo, obj, stats)
+            # The search is over with too few grasps that the closing kept: those it lost but the
+            # hand still touched rather than none (their checks.closing_check says False; they held
+            # under strict 39-69 % of the time), best ranked first.
+            found += self._kept(lost_in_closing[:num - len(found)], geo, obj, stats)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -219,7 +221,8 @@ class GraspSynthesizer:
                 f"{stats.fc_passed}/{stats.fc_checks}, final contact check {stats.final_passed}/{stats.final_checks} "
                 f"(refused: {stats.final_wrong_topology} wrong topology, {stats.final_penetration} penetrating, "
                 f"{stats.final_self_overlap} self-overlapping)"
-                + (f", closing check {stats.closing_passed}/{stats.closing_checks}" if opt.closing_check else "") + ". "
+                + (f", closing check {stats.closing_passed}/{stats.closing_checks} ({stats.closing_untouched} left the "
+                   f"object untouched)" if opt.closing_check else "") + ". "
                 "Try another topology, more --num, or --no-label-check/--no-force-closure/--no-final-check", stats)
         return SynthesisResult(found, stats, prep_s, topo.id)
 

@@ -29,6 +29,8 @@ class Stats:
     # option), and those whose closing kept the object:
     closing_checks: int = 0
     closing_passed: int = 0
+    # Of those the closing lost, the ones it left untouched: never returned, even as a last resort.
+    closing_untouched: int = 0
 
     def refused(self, wrong_topology: bool, penetrating: bool, self_overlapping: bool) -> None:
         """Count one final-check refusal under its first failing test."""
