@@ -88,6 +88,7 @@ class SimulationRecord(RecordModel):
     # whose contacts had the square of the protocol's friction (physics/simulate.py HAND_FRICTION).
     contact_friction: Finite | None = None
     closing: str | None = None  # "balanced", "force" or "squeeze" (physics/protocol.py); None before 2026-12-21
+    held_s: dict[str, Finite] = {}  # per direction, simulated seconds its hold ran ({}: files before 2026-12-25)
     wall_s: Finite = 0.0
 
 

@@ -47,6 +47,20 @@ def test_posed_tripod_holds_and_is_deterministic(tripod):
     assert list(a.displacement_m) == ["+x", "-x", "+y", "-y", "+z", "-z"]
 
 
+def test_a_hold_ends_once_the_object_is_at_rest_only_when_asked(tripod):
+    """Protocol.rest_window_s ends each push's hold once the object has stopped moving under it:
+    the tripod still holds, every direction is pushed, each for less than its full hold; without
+    it (the presets) every hold runs its hold_s."""
+    hand, q, obj, geo, T, _ = tripod
+    sim = HandSimulator(hand)
+    full = sim.run(q, q, T, geo, protocol("cotograsp"), 0.002)
+    rest = sim.run(q, q, T, geo, replace(protocol("cotograsp"), rest_window_s=0.2), 0.002)
+    assert full.success and rest.success and list(rest.held_s) == list(full.held_s) == list(full.displacement_m)
+    assert set(full.held_s.values()) == {protocol("cotograsp").hold_s}
+    assert all(0.2 <= s < protocol("cotograsp").hold_s for s in rest.held_s.values()), rest.held_s
+    assert max(rest.displacement_m.values()) < 0.02
+
+
 def test_out_of_reach_object_is_pushed_away(tripod):
     hand, q, obj, geo, T, _ = tripod
     far = T.copy()

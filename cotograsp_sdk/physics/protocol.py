@@ -28,6 +28,12 @@ class Protocol:
     close_s: float = 0.25  # pre-grasp -> grasp, and grasp -> squeeze, each
     settle_s: float = 0.2
     wall_limit_s: float = 60.0  # bounded time per grasp
+    # A push's hold ends early once the object has come to rest under it: moved less than
+    # rest_speed_m_s and turned less than rest_turn_deg_s over rest_window_s (checked every
+    # 0.1 s). None: every hold runs its full hold_s.
+    rest_window_s: float | None = None
+    rest_speed_m_s: float = 0.001
+    rest_turn_deg_s: float = 0.5
     # How the hand closes after reaching the grasp (physics/simulate.py): "balanced" closes each
     # finger near the object until it presses with forces about squeeze.contact_force_n that
     # balance on the object (closing_forces.py; on 328 dev cells strict held 118 -> 122 of 160

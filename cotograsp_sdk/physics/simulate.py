@@ -99,9 +99,12 @@ MIN_CLOSING_TORQUE_NM = 0.05
 HAND_FRICTION = 1.0
 #: Position-control gains (unitless in pybullet; the effort cap limits grip strength).
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
-#: A traced run (`coto view --sim`) records one frame every this many steps: 1/60 s of
-#: simulated time at the protocols' 1/240 s step, smooth enough to watch.
+#: A traced run (`coto view --sim`) records one frame every this many steps: 1/125 s of
+#: simulated time at the protocols' 1/500 s step, smooth enough to watch.
 TRACE_EVERY_STEPS = 4
+#: A push's hold reads the object's pose every this many steps (0.1 s at 1/500 s) to end it
+#: once the grasp has failed or the object is at rest.
+CHECK_EVERY_STEPS = 50
 
 
 @dataclass
@@ -132,6 +135,7 @@ class SimResult:
     closed_joints: list = field(default_factory=list)  # radians, spec order, after closing and settling
     contact_friction: float | None = None  # Coulomb friction of each hand-object contact (HAND_FRICTION)
     closing: str | None = None  # how the hand closed: "balanced", "force" or "squeeze" (protocol.py CLOSINGS)
+    held_s: dict = field(default_factory=dict)  # per direction, simulated seconds of its hold (Protocol.rest_window_s)
     wall_s: float = 0.0
 
     def to_dict(self) -> dict:
@@ -587,18 +591,29 @@ class HandSimulator:
             name = "".join(("+" if x > 0 else "-") + a for x, a in zip(d, "xyz") if x)
             phase[0] = f"push {name}"
             worst, worst_rot, turned = 0.0, 0.0, False
-            for _ in range(int(proto.hold_s / dt / 50)):
-                if not step(50, force):
+            last_pos, last_orn, still_s, held_s = pos0, orn0, 0.0, 0.0
+            for _ in range(int(proto.hold_s / dt / CHECK_EVERY_STEPS)):
+                if not step(CHECK_EVERY_STEPS, force):
                     res.success, res.reason = False, f"over the {proto.wall_limit_s:.0f} s time limit"
                     break
+                held_s += CHECK_EVERY_STEPS * dt
                 pos, orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
                 worst = max(worst, float(np.linalg.norm(np.subtract(pos, pos0))))
                 worst_rot = max(worst_rot, _angle_deg(orn0, orn))
                 turned = proto.max_rotation_deg is not None and worst_rot >= proto.max_rotation_deg
                 if worst >= proto.max_displacement_m or turned or res.max_contact_force_n > proto.max_contact_force_n:
                     break  # the grasp has failed: the rest of this hold cannot change that
+                if proto.rest_window_s is not None:
+                    span = CHECK_EVERY_STEPS * dt
+                    resting = (np.linalg.norm(np.subtract(pos, last_pos)) < proto.rest_speed_m_s * span
+                               and _angle_deg(last_orn, orn) < proto.rest_turn_deg_s * span)
+                    still_s = still_s + span if resting else 0.0
+                    last_pos, last_orn = pos, orn
+                    if still_s >= proto.rest_window_s - 1e-9:
+                        break  # at rest under the push: the rest of this hold would keep it there
             res.displacement_m[name] = round(worst, 5)
             res.rotation_deg[name] = round(worst_rot, 3)
+            res.held_s[name] = round(held_s, 4)
             if worst >= proto.max_displacement_m and res.success:
                 res.success, res.reason = False, f"moved {worst * 100:.1f} cm under {name}"
             if not res.success or turned:
