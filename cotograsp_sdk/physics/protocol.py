@@ -30,7 +30,9 @@ class Protocol:
     wall_limit_s: float = 60.0  # bounded time per grasp
     # A push's hold ends early once the object has come to rest under it: moved less than
     # rest_speed_m_s and turned less than rest_turn_deg_s over rest_window_s (checked every
-    # 0.1 s). None: every hold runs its full hold_s.
+    # 0.1 s). None (both presets): every hold runs its full hold_s, as evaluation.md asks; with
+    # 0.2 s, 3 of 150 strict outcomes differ (docs/results.md). 1 mm/s creeps 2 mm over a strict
+    # hold, a tenth of the 2 cm limit; 0.5 deg/s turns 1 deg, a fifteenth of strict's 15 deg.
     rest_window_s: float | None = None
     rest_speed_m_s: float = 0.001
     rest_turn_deg_s: float = 0.5

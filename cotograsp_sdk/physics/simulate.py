@@ -591,25 +591,26 @@ class HandSimulator:
             name = "".join(("+" if x > 0 else "-") + a for x, a in zip(d, "xyz") if x)
             phase[0] = f"push {name}"
             worst, worst_rot, turned = 0.0, 0.0, False
-            last_pos, last_orn, still_s, held_s = pos0, orn0, 0.0, 0.0
+            span = CHECK_EVERY_STEPS * dt  # simulated seconds between two reads of the pose
+            rest_checks = None if proto.rest_window_s is None else max(1, round(proto.rest_window_s / span))
+            last_pos, last_orn, still, held_s = pos0, orn0, 0, 0.0
             for _ in range(int(proto.hold_s / dt / CHECK_EVERY_STEPS)):
                 if not step(CHECK_EVERY_STEPS, force):
                     res.success, res.reason = False, f"over the {proto.wall_limit_s:.0f} s time limit"
                     break
-                held_s += CHECK_EVERY_STEPS * dt
+                held_s += span
                 pos, orn = p.getBasePositionAndOrientation(obj, physicsClientId=c)
                 worst = max(worst, float(np.linalg.norm(np.subtract(pos, pos0))))
                 worst_rot = max(worst_rot, _angle_deg(orn0, orn))
                 turned = proto.max_rotation_deg is not None and worst_rot >= proto.max_rotation_deg
                 if worst >= proto.max_displacement_m or turned or res.max_contact_force_n > proto.max_contact_force_n:
                     break  # the grasp has failed: the rest of this hold cannot change that
-                if proto.rest_window_s is not None:
-                    span = CHECK_EVERY_STEPS * dt
+                if rest_checks is not None:
                     resting = (np.linalg.norm(np.subtract(pos, last_pos)) < proto.rest_speed_m_s * span
                                and _angle_deg(last_orn, orn) < proto.rest_turn_deg_s * span)
-                    still_s = still_s + span if resting else 0.0
+                    still = still + 1 if resting else 0
                     last_pos, last_orn = pos, orn
-                    if still_s >= proto.rest_window_s - 1e-9:
+                    if still >= rest_checks:
                         break  # at rest under the push: the rest of this hold would keep it there
             res.displacement_m[name] = round(worst, 5)
             res.rotation_deg[name] = round(worst_rot, 3)

@@ -197,7 +197,7 @@ class GraspSynthesizer:
                 if opt.closing_check:
                     record, touched = self._closing_checked(record, obj, geo, stats)
                     if not record.checks.closing_check:
-                        if touched:  # an untouched grasp is never returned: none of 30 on dev held under strict
+                        if touched:  # never returned: none of 38 untouched on the dev runs held under strict
                             lost_in_closing.append((record, optimised[i]))
                         else:
                             stats.closing_untouched += 1
