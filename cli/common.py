@@ -38,7 +38,8 @@ def add_protocol_flag(p, several: bool = False, default: str = DEFAULT_PROTOCOL,
     from cotograsp_sdk.physics.protocol import CLOSINGS, Protocol
 
     names = ", ".join(sorted(PROTOCOLS))
-    closing = f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default {Protocol.closing})"
+    closing = (f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default {Protocol.closing}); a trailing +rest "
+               f"ends each push once the object is at rest (2-5x faster, a few outcomes differ: docs/physics.md)")
     if several:
         p.add_argument("--protocol", default=default, type=_protocol_list,
                        help=f"physics-check presets, a comma list of {names} (default: {default}){closing}{help_suffix}")

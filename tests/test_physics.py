@@ -54,7 +54,7 @@ def test_a_hold_ends_once_the_object_is_at_rest_only_when_asked(tripod):
     hand, q, obj, geo, T, _ = tripod
     sim = HandSimulator(hand)
     full = sim.run(q, q, T, geo, protocol("cotograsp"), 0.002)
-    rest = sim.run(q, q, T, geo, replace(protocol("cotograsp"), rest_window_s=0.2), 0.002)
+    rest = sim.run(q, q, T, geo, protocol("cotograsp+rest"), 0.002)
     assert full.success and rest.success and list(rest.held_s) == list(full.held_s) == list(full.displacement_m)
     assert set(full.held_s.values()) == {protocol("cotograsp").hold_s}
     assert all(0.2 <= s < protocol("cotograsp").hold_s for s in rest.held_s.values()), rest.held_s
@@ -199,6 +199,12 @@ def test_protocol_names_pick_the_closing():
         protocol("strict:grip")
     with pytest.raises(UnknownNameError, match="valid: cotograsp, strict"):
         protocol("loose")
+    assert protocol("strict").rest_window_s is None and protocol("strict:force").rest_window_s is None
+    rest = protocol("strict+rest")
+    assert (rest.name, rest.rest_window_s, rest.closing, rest.hold_s) == ("strict+rest", 0.2, "balanced", 2.0)
+    assert (protocol("cotograsp:force+rest").closing, protocol("cotograsp:force+rest").rest_window_s) == ("force", 0.2)
+    with pytest.raises(UnknownNameError, match=r"valid: cotograsp, strict.*\+rest"):
+        protocol("strict+fast")
 
 
 def test_a_traced_run_has_the_same_outcome_and_records_every_phase(tripod):

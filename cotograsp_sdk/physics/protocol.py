@@ -55,16 +55,24 @@ PROTOCOLS = {
 
 #: Closings a protocol name may ask for after a colon: `strict:squeeze`.
 CLOSINGS = ("balanced", "least-push", "force", "squeeze")
+#: A protocol name ending in this holds each push only until the object is at rest: `strict+rest`.
+REST_SUFFIX = "+rest"
+#: Its Protocol.rest_window_s (seconds): two reads of the pose 0.1 s apart, both still. With it,
+#: 147 of 150 strict and 150 of 150 cotograsp outcomes matched the full holds (docs/results.md).
+REST_WINDOW_S = 0.2
 
 
 def protocol(name: str) -> Protocol:
-    """A preset by name; `PRESET:CLOSING` is that preset with another closing (an ablation)."""
-    preset, _, closing = name.partition(":")
+    """A preset by name; `PRESET:CLOSING` is that preset with another closing (an ablation), and
+    a trailing `+rest` ends each push's hold once the object is at rest (faster; not the spec's)."""
+    base = name[:-len(REST_SUFFIX)] if name.endswith(REST_SUFFIX) else name
+    preset, _, closing = base.partition(":")
     if preset not in PROTOCOLS:
         raise UnknownNameError(f"unknown protocol {name!r}; valid: {', '.join(PROTOCOLS)}, optionally followed by "
-                               f":{'|'.join(CLOSINGS)} (the closing)")
-    if not closing:
-        return PROTOCOLS[preset]
-    if closing not in CLOSINGS:
+                               f":{'|'.join(CLOSINGS)} (the closing) and {REST_SUFFIX} (holds end at rest)")
+    if closing and closing not in CLOSINGS:
         raise UnknownNameError(f"unknown closing {closing!r} in protocol {name!r}; valid: {', '.join(CLOSINGS)}")
-    return replace(PROTOCOLS[preset], name=name, closing=closing)
+    if base == name and not closing:
+        return PROTOCOLS[preset]
+    return replace(PROTOCOLS[preset], name=name, closing=closing or PROTOCOLS[preset].closing,
+                   rest_window_s=REST_WINDOW_S if base != name else None)
