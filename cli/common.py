@@ -39,7 +39,7 @@ def add_protocol_flag(p, several: bool = False, default: str = DEFAULT_PROTOCOL,
 
     names = ", ".join(sorted(PROTOCOLS))
     closing = (f"; PRESET:{'|'.join(CLOSINGS)} picks the closing (default {Protocol.closing}); a trailing +rest "
-               f"ends each push once the object is at rest (2-5x faster, a few outcomes differ: docs/physics.md)")
+               f"ends each push once the object is at rest (2-6x faster, a few outcomes differ: docs/physics.md)")
     if several:
         p.add_argument("--protocol", default=default, type=_protocol_list,
                        help=f"physics-check presets, a comma list of {names} (default: {default}){closing}{help_suffix}")

@@ -65,14 +65,14 @@ REST_WINDOW_S = 0.2
 def protocol(name: str) -> Protocol:
     """A preset by name; `PRESET:CLOSING` is that preset with another closing (an ablation), and
     a trailing `+rest` ends each push's hold once the object is at rest (faster; not the spec's)."""
-    base = name[:-len(REST_SUFFIX)] if name.endswith(REST_SUFFIX) else name
-    preset, _, closing = base.partition(":")
+    rest = name.endswith(REST_SUFFIX)
+    preset, _, closing = (name[:-len(REST_SUFFIX)] if rest else name).partition(":")
     if preset not in PROTOCOLS:
         raise UnknownNameError(f"unknown protocol {name!r}; valid: {', '.join(PROTOCOLS)}, optionally followed by "
                                f":{'|'.join(CLOSINGS)} (the closing) and {REST_SUFFIX} (holds end at rest)")
     if closing and closing not in CLOSINGS:
         raise UnknownNameError(f"unknown closing {closing!r} in protocol {name!r}; valid: {', '.join(CLOSINGS)}")
-    if base == name and not closing:
+    if not (rest or closing):
         return PROTOCOLS[preset]
     return replace(PROTOCOLS[preset], name=name, closing=closing or PROTOCOLS[preset].closing,
-                   rest_window_s=REST_WINDOW_S if base != name else None)
+                   rest_window_s=REST_WINDOW_S if rest else None)

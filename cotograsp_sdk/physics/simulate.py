@@ -584,6 +584,8 @@ class HandSimulator:
             res.reason = "kept after closing" if res.success else LOST_CONTACT
             res.wall_s = time.perf_counter() - t0
             return res
+        span = CHECK_EVERY_STEPS * dt  # simulated seconds between two reads of the pose during a push
+        rest_checks = None if proto.rest_window_s is None else max(1, round(proto.rest_window_s / span))
         for d in DIRECTIONS:
             if res.max_contact_force_n > proto.max_contact_force_n:
                 break  # already a failure (severe interpenetration): no need to push the object
@@ -591,8 +593,6 @@ class HandSimulator:
             name = "".join(("+" if x > 0 else "-") + a for x, a in zip(d, "xyz") if x)
             phase[0] = f"push {name}"
             worst, worst_rot, turned = 0.0, 0.0, False
-            span = CHECK_EVERY_STEPS * dt  # simulated seconds between two reads of the pose
-            rest_checks = None if proto.rest_window_s is None else max(1, round(proto.rest_window_s / span))
             last_pos, last_orn, still, held_s = pos0, orn0, 0, 0.0
             for _ in range(int(proto.hold_s / dt / CHECK_EVERY_STEPS)):
                 if not step(CHECK_EVERY_STEPS, force):
