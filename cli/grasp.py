@@ -51,7 +51,7 @@ def register(sub) -> None:
                    help="no-network baseline: template zones projected onto the object (needs no checkpoint)")
     p.add_argument("--network", choices=("hand", "universal"), default=option_default(SynthesisOptions, "network"),
                    help=option_help(SynthesisOptions, "network"))
-    for field in ("pose_budget", "resample_budget"):
+    for field in ("pose_budget", "resample_budget", "closing_min_contacts"):
         p.add_argument("--" + field.replace("_", "-"), type=int, default=option_default(SynthesisOptions, field),
                        help=option_help(SynthesisOptions, field))
     p.add_argument("--weights", help="network checkpoint (default: as --network says)")
@@ -65,7 +65,7 @@ def options_from(args) -> SynthesisOptions:
     from cotograsp_sdk.options import validated
 
     fields = {f: getattr(args, f) for f in (*SWITCHES, *ENABLERS, "use_network", "network", "pose_budget",
-                                            "resample_budget", "device")}
+                                            "resample_budget", "closing_min_contacts", "device")}
     options = validated(SynthesisOptions, fields, flag=lambda f: "--" + f.replace("_", "-"))
     check_device(options.device)  # a GPU asked for must exist before anything is loaded
     return options

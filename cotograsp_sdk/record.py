@@ -128,6 +128,7 @@ class GraspRecord(RecordModel):
     contact_closure: Finite | None = None  # Ferrari-Canny of the per-finger contacts at friction 0.6; -1: not in force closure
     fingers_in_reach: int | None = Field(None, ge=0)  # fingers within the physics closing's reach (synthesis/stability.py)
     closing_balanced: bool | None = None  # the closing's fingers can press in balance at friction 0.6 (physics/closing_forces.py)
+    closing_contacts: int | None = None  # hand-object contact points after the closing check's settling (None: not checked)
     simulation: dict[str, SimulationRecord] = {}  # protocol name -> outcome
 
     @field_validator("T_palm_objectfile", "T_palm_objectfile_approach")

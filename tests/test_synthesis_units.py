@@ -342,9 +342,28 @@ def test_the_closing_check_returns_a_grasp_it_lost_only_when_none_is_kept_and_ne
                           pushes=False)
         assert lost_contact(closing, strict) is not kept and closing.success is kept
         assert not untouched_after_closing(closing)
+        assert g.closing_contacts == closing.contacts > 0
     with pytest.raises(NoGraspFound, match=r"closing check 0/1 \(1 left the object untouched\)") as refused:
         synth.run(obj, "M7", num=1, seed=5, geometry=geo)
     assert refused.value.stats.closing_untouched == 1
+
+
+def test_a_closing_with_too_few_contact_points_is_set_aside_until_the_search_ends_short():
+    """Shadow, toy cylinder, M12, seed 0: the first pose's grasp closes with 5 contact points, the
+    next pose's with 8. Asking for 6 returns the second; asking for 100 returns the first anyway,
+    once the one pose is spent (the record says how many points it had)."""
+    from cotograsp_sdk.objects.sets import object_set
+    from cotograsp_sdk.synthesis.options import SynthesisOptions
+    from cotograsp_sdk.synthesis.pipeline import GraspSynthesizer
+
+    hand = load_hand("shadow")
+    obj = next(e for e in object_set("dev") if e.name == "toy_cylinder").load()
+    geo = ObjectGeometry(obj)
+    for minimum, poses, contacts in ((6, 3, 8), (100, 1, 5)):
+        synth = GraspSynthesizer(hand, options=SynthesisOptions(closing_min_contacts=minimum, pose_budget=poses))
+        result = synth.run(obj, "M12", num=1, seed=0, geometry=geo)
+        (g,) = result.grasps
+        assert (g.closing_contacts, g.checks.closing_check, result.stats.closing_few_contacts) == (contacts, True, 1)
 
 
 def test_opposition_poses_start_the_optimiser_from_their_own_configuration(monkeypatch):

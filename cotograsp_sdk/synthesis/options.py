@@ -49,6 +49,13 @@ class SynthesisOptions(BaseModel):
                                                   "40.5 -> 58.1 % (Shadow), the same grasps found; 19 % (Allegro) "
                                                   "and 59 % (Shadow) more time per grasp (docs/results.md); not "
                                                   "in the paper")
+    closing_min_contacts: int = Field(0, ge=0, le=1000, description="with the closing check: a grasp whose closing "
+                                      "kept the object with fewer hand-object contact points than this (PyBullet's, "
+                                      "after settling; the record's closing_contacts) is set aside and returned only "
+                                      "when the search ends with too few, before the grasps the closing lost; 0: off. "
+                                      "On the dev x 4 records, kept grasps with 1-3 points held 69.5 % (Allegro) and "
+                                      "29.0 % (Shadow) under strict, the rest 92.0 % and 78.3 % (docs/results.md; "
+                                      "as an option not measured yet)")
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
@@ -95,6 +102,7 @@ ABLATIONS: dict[str, dict] = {
     "wrench-energy": {"wrench_energy": True},
     "no-closing-check": {"closing_check": False},
     "pose-budget-10": {"pose_budget": 10},  # the default until 2026-12-25
+    "closing-min-contacts-4": {"closing_min_contacts": 4},
     "no-touch-energy": {"touch_energy": False},
     "no-balance-ranking": {"rank_by_balance": False},
     "closure-ranking": {"rank_by_closure": True},

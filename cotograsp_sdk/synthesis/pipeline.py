@@ -166,6 +166,7 @@ class GraspSynthesizer:
         prep_s = time.perf_counter() - t
         found: list[GraspRecord] = []
         lost_in_closing: list[tuple[GraspRecord, OptimisedCandidate]] = []  # refused by the closing check only
+        few_contacts: list[tuple[GraspRecord, OptimisedCandidate]] = []  # kept by it, too few contact points
         attempts_left = num * opt.pose_budget
         while len(found) < num and attempts_left > 0:
             want = (num - len(found)) * (CANDIDATES_PER_GRASP if opt.final_check else 1)
@@ -202,17 +203,23 @@ class GraspSynthesizer:
                         else:
                             stats.closing_untouched += 1
                         continue
+                    if record.closing_contacts < opt.closing_min_contacts:
+                        few_contacts.append((record, optimised[i]))
+                        stats.closing_few_contacts += 1
+                        continue
                 chosen.append((record, optimised[i]))
             # the closing check's own seconds are its stage's, not recognition's
             stats.timings_s["recognition"] += time.perf_counter() - t - (stats.timings_s["closing_check"] - closing_s)
             found += self._kept(chosen, geo, obj, stats)
             if progress is not None:
                 progress(len(found), num)
-        if len(found) < num and lost_in_closing:
-            # The search is over with too few grasps that the closing kept: those it lost but the
-            # hand still touched rather than none (their checks.closing_check says False; they held
-            # under strict 39-69 % of the time), best ranked first.
-            found += self._kept(lost_in_closing[:num - len(found)], geo, obj, stats)
+        # The search is over with too few grasps that the closing kept with enough contacts: then
+        # those it kept with fewer (closing_contacts says so), then those it lost but the hand still
+        # touched rather than none (checks.closing_check False; they held under strict 39-69 % of
+        # the time), each best ranked first.
+        for spare in (few_contacts, lost_in_closing):
+            if len(found) < num and spare:
+                found += self._kept(spare[:num - len(found)], geo, obj, stats)
         if not found:
             draws = opt.resample_budget if opt.use_network else 1
             raise NoGraspFound(
@@ -456,7 +463,8 @@ class GraspSynthesizer:
         stats.closing_passed += sim.success
         stats.timings_s["closing_check"] += time.perf_counter() - t
         checks = record.checks.model_copy(update={"closing_check": sim.success})
-        return record.model_copy(update={"checks": checks}), not untouched_after_closing(sim)
+        return (record.model_copy(update={"checks": checks, "closing_contacts": sim.contacts}),
+                not untouched_after_closing(sim))
 
     def _with_stability(self, record: GraspRecord, c: OptimisedCandidate, geo, obj) -> GraspRecord:
         """The record with its contact_closure (the per-finger contacts' Ferrari-Canny quality) and

@@ -31,6 +31,8 @@ class Stats:
     closing_passed: int = 0
     # Of those the closing lost, the ones it left untouched: never returned, even as a last resort.
     closing_untouched: int = 0
+    # Of those it kept, the ones set aside for too few contact points (SynthesisOptions.closing_min_contacts).
+    closing_few_contacts: int = 0
 
     def refused(self, wrong_topology: bool, penetrating: bool, self_overlapping: bool) -> None:
         """Count one final-check refusal under its first failing test."""
