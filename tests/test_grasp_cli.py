@@ -95,6 +95,10 @@ def test_no_grasp_found_has_its_own_exit_code(capsys, tmp_path, tiny_weights):
     (["--hand", "allegro", "--topology", "M42"], "unknown topology 'M42'"),
     (["--hand", "allegro", "--topology", "M3", "--object", "/nonexistent/cup.obj"], "file not found"),
     (["--hand", "allegro", "--topology", "M3", "--out", "/proc/forbidden/g.json", "--no-label-check", "--no-force-closure"], "cannot write"),
+    (["--hand", "allegro", "--topology", "M3", "--closing-min-contacts", "-1"],
+     "--closing-min-contacts: -1 is not valid: Input should be greater than or equal to 0"),
+    (["--hand", "allegro", "--topology", "M3", "--closing-min-contacts", "4", "--no-closing-check"],
+     "--closing-min-contacts: 4 is not valid: the closing check counts the contact points, and it is off"),
 ])
 def test_bad_grasp_input(capsys, argv, fragment, tiny_weights):
     code, _, err = run_cli(capsys, "grasp", *argv, "--weights", str(tiny_weights))

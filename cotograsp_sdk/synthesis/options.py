@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from cotograsp_sdk.device import DEVICE_PATTERN
 
@@ -56,6 +56,15 @@ class SynthesisOptions(BaseModel):
                                       "On the dev x 4 records, kept grasps with 1-3 points held 69.5 % (Allegro) and "
                                       "29.0 % (Shadow) under strict, the rest 92.0 % and 78.3 % (docs/results.md; "
                                       "as an option not measured yet)")
+
+    @field_validator("closing_min_contacts")
+    @classmethod
+    def _counted_by_the_closing_check(cls, v: int, info: ValidationInfo) -> int:
+        if v and not info.data.get("closing_check", True):
+            raise ValueError("the closing check counts the contact points, and it is off (--no-closing-check); "
+                             "drop one of the two")
+        return v
+
     rank_by_balance: bool = Field(True, description="keep the optimised grasps whose contacts balance best "
                                                     "(synthesis/stability.py), not the first that pass")
     rank_by_closure: bool = Field(False, description="rank the grasps whose per-finger contacts are in force closure "
